@@ -1,0 +1,1 @@
+"""The ``morphgnn`` command line."""

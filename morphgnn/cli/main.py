@@ -1,0 +1,62 @@
+"""Entry point of the ``morphgnn`` command.
+
+Each sub-command lives in a module of this package that exposes ``register(subparsers)``; the
+parser of every sub-command sets ``func(args) -> int``. A user's mistake (any
+:class:`~morphgnn.errors.MorphGNNError`) prints one line and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from ..errors import MorphGNNError
+
+#: Modules of ``morphgnn.cli`` that contribute sub-commands, in help order.
+COMMAND_MODULES = ("graph", "data", "train", "sim")
+
+EXIT_USER_ERROR = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every sub-command registered."""
+    from .. import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="morphgnn",
+        description="Morphology-informed graph neural networks for any robot description.",
+    )
+    parser.add_argument("--version", action="version", version=f"morphgnn {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"{__package__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__package__}.{name}":
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_USER_ERROR
+    try:
+        return int(args.func(args) or 0)
+    except MorphGNNError as exc:
+        print(f"morphgnn: error: {exc}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("morphgnn: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,247 @@
+"""Robot specs (data) and robots (a spec with its parsed description).
+
+A robot spec names its description, base, feet / end-effectors, leg names and default sharing
+policy BY NAME; the names are checked against the description when the robot is loaded.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import yaml
+
+from .description import Description, load_description
+from .errors import RobotSpecError, collect
+from .registry import ROBOTS, closest
+
+__all__ = ["RobotSpec", "Robot", "load_robot", "KINDS_OF_ROBOT"]
+
+KINDS_OF_ROBOT = ("quadruped", "biped", "humanoid", "manipulator", "hexapod", "robot")
+DESCRIPTION_SUFFIXES = (".urdf", ".xacro", ".xml")
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """What morphgnn needs to know about a robot beyond its description.
+
+    Args:
+        name (str): registry name (``"a1"``).
+        description (str): path or ``package://`` URI of the URDF / xacro file; a relative path
+            is resolved against the folder of the spec file.
+        kind (str, optional): ``quadruped``, ``biped``, ``humanoid``, ``manipulator``,
+            ``hexapod`` or ``robot`` (default: ``"robot"``).
+        base (str, optional): the base link (default: the description's root link).
+        feet (tuple[str, ...], optional): foot / end-effector links, in output order (default:
+            found automatically at the ends of actuated chains).
+        legs (tuple[str, ...], optional): a name per foot, same order (``FL``, ``left_hand``).
+        joints (tuple[str, ...], optional): actuated joints in the robot's own order (default:
+            depth first from the base, in file order).
+        sharing (str, optional): default weight-sharing policy, ``paper`` or ``branch``
+            (default: ``"paper"``).
+        xacro_args (Mapping[str, str], optional): default xacro arguments.
+        fingers (str, optional): ``end_effector`` absorbs actuated joints below a named
+            end-effector into it; ``joints`` refuses to (default: ``"end_effector"``).
+        imu (str, optional): the link that carries the IMU (default: the base).
+        summary (str, optional): one line for ``morphgnn robots``.
+        source (str, optional): the file the spec was read from.
+    """
+
+    name: str
+    description: str
+    kind: str = "robot"
+    base: str | None = None
+    feet: tuple[str, ...] | None = None
+    legs: tuple[str, ...] | None = None
+    joints: tuple[str, ...] | None = None
+    sharing: str = "paper"
+    xacro_args: Mapping[str, str] = field(default_factory=dict)
+    fingers: str = "end_effector"
+    imu: str | None = None
+    summary: str = ""
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        for attr in ("feet", "legs", "joints"):
+            value = getattr(self, attr)
+            if value is not None:
+                object.__setattr__(self, attr, tuple(str(v) for v in value))
+        object.__setattr__(self, "xacro_args", {str(k): str(v) for k, v in self.xacro_args.items()})
+        where = self.source or f"robot spec '{self.name}'"
+        problems = []
+        if self.kind not in KINDS_OF_ROBOT:
+            problems.append(f"kind '{self.kind}' is not one of {', '.join(KINDS_OF_ROBOT)}")
+        if self.fingers not in ("end_effector", "joints"):
+            problems.append(f"fingers '{self.fingers}' must be 'end_effector' or 'joints'")
+        if self.legs is not None and (self.feet is None or len(self.legs) != len(self.feet)):
+            problems.append("legs must name one leg per foot, in the order of feet")
+        collect(problems, RobotSpecError, f"{where}: ")
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], source: str | os.PathLike | None = None) -> "RobotSpec":
+        """Build a spec from a mapping (a parsed YAML file)."""
+        where = str(source) if source is not None else "robot spec"
+        if not isinstance(data, Mapping):
+            raise RobotSpecError(f"{where}: expected a mapping of spec fields")
+        known = {f.name for f in fields(cls)} - {"source"}
+        unknown = [k for k in data if k not in known]
+        if unknown:
+            raise RobotSpecError(
+                f"{where}: unknown field '{unknown[0]}'{closest(unknown[0], tuple(known))}; "
+                f"known fields: {', '.join(sorted(known))}"
+            )
+        missing = [k for k in ("name", "description") if k not in data]
+        if missing:
+            raise RobotSpecError(f"{where}: required field '{missing[0]}' is missing")
+        values = dict(data)
+        desc = str(values["description"])
+        if source is not None and "://" not in desc and not Path(desc).is_absolute():
+            values["description"] = str((Path(source).parent / desc).resolve())
+        return cls(**values, source=str(source) if source is not None else None)
+
+    @classmethod
+    def from_yaml(cls, path: str | os.PathLike) -> "RobotSpec":
+        """Read a spec from a YAML file (parsed with ``yaml.safe_load``)."""
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise RobotSpecError(f"{path}: no such robot spec file") from None
+        except yaml.YAMLError as exc:
+            raise RobotSpecError(f"{path}: malformed YAML: {exc}".replace("\n", " ")) from None
+        return cls.from_mapping(data, path)
+
+    @classmethod
+    def for_description(cls, path: str | os.PathLike) -> "RobotSpec":
+        """A default spec for a bare description file (everything found automatically)."""
+        p = Path(str(path))
+        stem = p.name.split(".")[0]
+        return cls(name=stem, description=str(path), source=None)
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A robot: its spec, its parsed description and its morphology (nodes and feet).
+
+    Build it with :func:`load_robot`.
+    """
+
+    spec: RobotSpec
+    description: Description
+    topology: Any = field(repr=False)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def kind(self) -> str:
+        return self.spec.kind
+
+    @property
+    def urdf_xml(self) -> str:
+        """The URDF text (xacro expanded)."""
+        return self.description.xml
+
+    @property
+    def base(self) -> str:
+        """The base link."""
+        return self.topology.base
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Actuated joints (graph nodes), in the robot's order."""
+        return self.topology.joints
+
+    @property
+    def feet(self) -> tuple[str, ...]:
+        """Foot / end-effector links, in output order."""
+        return self.topology.feet
+
+    @property
+    def legs(self) -> tuple[str, ...]:
+        """A name per foot (the spec's leg names, or the foot link names)."""
+        return self.topology.legs
+
+    @property
+    def imu(self) -> str:
+        """The link that carries the IMU."""
+        return self.spec.imu or self.topology.base
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({self.name!r}, kind={self.kind!r}, joints={len(self.joint_names)}, "
+            f"feet={list(self.feet)})"
+        )
+
+
+def _spec_from_registry(name: str) -> RobotSpec:
+    entry = ROBOTS.get(name)
+    if isinstance(entry, RobotSpec):
+        spec = entry
+    elif isinstance(entry, (str, os.PathLike)):
+        spec = RobotSpec.from_yaml(entry)
+    elif callable(entry):
+        spec = entry()
+        if isinstance(spec, (str, os.PathLike)):
+            spec = RobotSpec.from_yaml(spec)
+    else:
+        spec = entry
+    if not isinstance(spec, RobotSpec):
+        raise RobotSpecError(
+            f"robot '{name}' from {ROBOTS.provider(name)} is a {type(spec).__name__}, "
+            "not a RobotSpec (or a callable / YAML path giving one)"
+        )
+    if spec.name != name:
+        spec = replace(spec, name=name)
+    return spec
+
+
+def resolve_spec(name_or_path: str | os.PathLike | RobotSpec) -> RobotSpec:
+    """The spec for a registry name, a spec YAML file or a bare URDF / xacro file."""
+    if isinstance(name_or_path, RobotSpec):
+        return name_or_path
+    text = str(name_or_path)
+    path = Path(text)
+    if text.endswith((".yaml", ".yml")):
+        return RobotSpec.from_yaml(path)
+    if text.startswith("package://") or path.suffix in DESCRIPTION_SUFFIXES or path.is_file():
+        return RobotSpec.for_description(text)
+    if os.sep in text or "/" in text:
+        raise RobotSpecError(f"{text}: no such robot description or spec file")
+    return _spec_from_registry(text)
+
+
+def load_robot(
+    name_or_path: str | os.PathLike | RobotSpec,
+    *,
+    search_paths: tuple[str, ...] = (),
+    spec_overrides: Mapping[str, Any] | None = None,
+    **xacro_args: Any,
+) -> Robot:
+    """Load a robot by registry name, spec YAML, URDF / xacro path or :class:`RobotSpec`.
+
+    Args:
+        name_or_path: ``"a1"``, ``"robots/x.yaml"``, ``"my_robot.urdf.xacro"`` or a spec.
+        search_paths: extra folders for ``package://`` URIs.
+        spec_overrides: spec fields to replace (``{"feet": [...]}``).
+        **xacro_args: xacro arguments, merged over the spec's defaults.
+
+    Raises:
+        DescriptionError: the description is missing, malformed or not a tree.
+        RobotSpecError: the spec names a link or joint the description lacks.
+        PluginError: the name is not a registered robot.
+    """
+    from .graph.topology import analyse
+
+    spec = resolve_spec(name_or_path)
+    if spec_overrides:
+        spec = replace(spec, **dict(spec_overrides))
+    args = {**spec.xacro_args, **{k: str(v) for k, v in xacro_args.items()}}
+    description = load_description(spec.description, args, search_paths)
+    return Robot(spec=spec, description=description, topology=analyse(description, spec))
+
+
+RobotFactory = Callable[[], RobotSpec]

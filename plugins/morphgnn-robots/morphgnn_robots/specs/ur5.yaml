@@ -1,0 +1,8 @@
+name: ur5
+kind: manipulator
+summary: Universal Robots UR5 (example-robot-data)
+description: package://ur_description/urdf/ur5_robot.urdf
+base: base_link
+feet: [tool0]
+legs: [arm]
+sharing: paper

@@ -1,0 +1,1 @@
+"""Robot descriptions shipped with morphgnn (installed as ``morphgnn._robots``)."""
