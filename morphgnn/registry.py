@@ -148,8 +148,10 @@ class Registry(Generic[T]):
         for name in self.names():
             try:
                 out[name] = self.get(name)
-            except PluginError as exc:
-                warnings.warn(str(exc), stacklevel=2)
+            except PluginError:
+                pass
+        for message in self._failures.values():
+            warnings.warn(message, stacklevel=2)
         return out
 
     def __contains__(self, name: object) -> bool:

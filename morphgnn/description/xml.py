@@ -36,6 +36,11 @@ def parse_xml(data: bytes | str, source: str | Path) -> etree._Element:
     """
     if isinstance(data, str):
         data = data.encode("utf-8")
+    if b"<!doctype" in data[:65536].lower() or b"<!entity" in data.lower():
+        raise DescriptionError(
+            f"{source}: <!DOCTYPE> and <!ENTITY> declarations are not allowed in a robot "
+            "description; remove the DOCTYPE block"
+        )
     try:
         tree = etree.ElementTree(etree.fromstring(data, parser=safe_parser()))
     except etree.XMLSyntaxError as exc:

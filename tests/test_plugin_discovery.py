@@ -1,0 +1,61 @@
+"""A third-party robot plugin, pip-installed as its own distribution, is discovered."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PLUGIN = ROOT / "plugins" / "example-robot-plugin"
+
+
+@pytest.fixture(scope="module")
+def plugin_site(tmp_path_factory) -> Path:
+    target = tmp_path_factory.mktemp("site")
+    cmd = [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
+           "--no-index", "--target", str(target), str(PLUGIN)]
+    result = subprocess.run(cmd, capture_output=True, text=True)
+    if result.returncode != 0:
+        pytest.fail(f"pip install of the example plugin failed:\n{result.stderr}")
+    return target
+
+
+def run(code: str, site: Path | None) -> subprocess.CompletedProcess:
+    env = dict(os.environ)
+    if site is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(site), env.get("PYTHONPATH", "")])
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+
+
+def test_installed_plugin_is_discovered(plugin_site):
+    code = (
+        "import json, morphgnn\n"
+        "from morphgnn.registry import ROBOTS\n"
+        "g = morphgnn.build_graph('hexapod')\n"
+        "print(json.dumps({'provider': ROBOTS.provider('hexapod'), 'joints': len(g.joints),"
+        " 'feet': len(g.feet), 'groups': g.equivalent_branches(), 'types': list(g.types)}))\n"
+    )
+    result = run(code, plugin_site)
+    assert result.returncode == 0, result.stderr
+    info = json.loads(result.stdout.strip().splitlines()[-1])
+    assert info["provider"] == "morphgnn-hexapod"
+    assert info["joints"] == 18 and info["feet"] == 6
+    assert info["groups"] == {"leg": ["L1", "L2", "L3", "R1", "R2", "R3"]}
+    assert info["types"] == ["base", "joint_leg", "foot_leg"]
+
+
+def test_plugin_shows_in_robots_table(plugin_site):
+    result = run("from morphgnn.cli.main import main; raise SystemExit(main(['robots']))", plugin_site)
+    assert result.returncode == 0, result.stderr
+    line = next(l for l in result.stdout.splitlines() if l.startswith("hexapod"))
+    assert "morphgnn-hexapod" in line and "18" in line
+
+
+def test_not_installed_means_unknown():
+    result = run("import morphgnn; morphgnn.load_robot('hexapod')", None)
+    assert result.returncode != 0 and "unknown robot 'hexapod'" in result.stderr
