@@ -80,7 +80,7 @@ class RobotSpec:
         collect(problems, RobotSpecError, f"{where}: ")
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any], source: str | os.PathLike | None = None) -> "RobotSpec":
+    def from_mapping(cls, data: Mapping[str, Any], source: str | os.PathLike | None = None) -> RobotSpec:
         """Build a spec from a mapping (a parsed YAML file)."""
         where = str(source) if source is not None else "robot spec"
         if not isinstance(data, Mapping):
@@ -102,7 +102,7 @@ class RobotSpec:
         return cls(**values, source=str(source) if source is not None else None)
 
     @classmethod
-    def from_yaml(cls, path: str | os.PathLike) -> "RobotSpec":
+    def from_yaml(cls, path: str | os.PathLike) -> RobotSpec:
         """Read a spec from a YAML file (parsed with ``yaml.safe_load``)."""
         path = Path(path)
         try:
@@ -114,7 +114,7 @@ class RobotSpec:
         return cls.from_mapping(data, path)
 
     @classmethod
-    def for_description(cls, path: str | os.PathLike) -> "RobotSpec":
+    def for_description(cls, path: str | os.PathLike) -> RobotSpec:
         """A default spec for a bare description file (everything found automatically)."""
         p = Path(str(path))
         stem = p.name.split(".")[0]

@@ -52,7 +52,7 @@ def test_installed_plugin_is_discovered(plugin_site):
 def test_plugin_shows_in_robots_table(plugin_site):
     result = run("from morphgnn.cli.main import main; raise SystemExit(main(['robots']))", plugin_site)
     assert result.returncode == 0, result.stderr
-    line = next(l for l in result.stdout.splitlines() if l.startswith("hexapod"))
+    line = next(x for x in result.stdout.splitlines() if x.startswith("hexapod"))
     assert "morphgnn-hexapod" in line and "18" in line
 
 

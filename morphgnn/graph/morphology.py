@@ -96,7 +96,7 @@ class MorphologyGraph:
 
         kind_rank = {k: i for i, k in enumerate(KINDS)}
         types: list[str] = []
-        for t, k in sorted(zip(self.node_types, self.node_kinds), key=lambda tk: kind_rank[tk[1]]):
+        for t, _kind in sorted(zip(self.node_types, self.node_kinds), key=lambda tk: kind_rank[tk[1]]):
             if t not in types:
                 types.append(t)
         object.__setattr__(self, "types", tuple(types))
@@ -232,7 +232,7 @@ class MorphologyGraph:
         return data
 
     def with_types(self, node_types: Sequence[str], sharing: str,
-                   branches: Iterable[Branch] | None = None) -> "MorphologyGraph":
+                   branches: Iterable[Branch] | None = None) -> MorphologyGraph:
         """A copy of this graph with other node types (another sharing policy)."""
         return MorphologyGraph(
             robot=self.robot,

@@ -18,7 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from .morphology import Branch
-from .topology import FOOT_HINTS, Topology
+from .topology import Topology
 
 __all__ = [
     "paper_policy",
@@ -76,7 +76,7 @@ def _body_mass(desc, topo: Topology, node: str) -> tuple[float, np.ndarray | Non
     inertia tensor, which some published descriptions contain.
     """
     frame = _node_frame(desc, topo, node)
-    members = [l for l, owner in topo.body.items() if owner == node]
+    members = [name for name, owner in topo.body.items() if owner == node]
     if node in topo.feet:
         members = [node]
     mass, first, inertias, unknown = 0.0, np.zeros(3), [], False
@@ -113,7 +113,8 @@ def branch_signature(robot, nodes: Sequence[str], parent: str) -> tuple:
 
     Per node: its kind, joint type, |axis| and |offset| from the previous node's frame (absolute
     values make the signature invariant to mirroring in any base plane), body mass and sorted
-    principal inertias.
+    principal inertias. Where a branch is attached (the first node's offset from its parent) is
+    not part of its morphology: a hexapod's middle legs match its corner legs.
     """
     desc, topo = robot.description, robot.topology
     sig = []
@@ -133,11 +134,12 @@ def branch_signature(robot, nodes: Sequence[str], parent: str) -> tuple:
                 kind,
                 jtype,
                 tuple(np.abs(axis).round(6)),
-                tuple(np.abs(pose[:3, 3]).round(6)),
+                (0.0, 0.0, 0.0) if prev == parent else tuple(np.abs(pose[:3, 3]).round(6)),
                 round(mass, 6),
                 None if principal is None else tuple(principal.round(9)),
             )
         )
+        prev = node
     return tuple(sig)
 
 

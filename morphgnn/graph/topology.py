@@ -105,7 +105,7 @@ def analyse(desc: Description, spec) -> Topology:
     absorbed: set[str] = set()
     for foot in named_feet:
         below = desc.subtree_links(foot)[1:]
-        inner = [desc.parent_joint(l).name for l in below if desc.parent_joint(l).actuated]
+        inner = [desc.parent_joint(x).name for x in below if desc.parent_joint(x).actuated]
         if inner and spec.fingers == "joints":
             problems.append(
                 f"end-effector '{foot}' has actuated joints below it ({', '.join(inner)}); "
@@ -142,8 +142,8 @@ def analyse(desc: Description, spec) -> Topology:
                 continue
             child = desc.joint(name).child
             leaves = [
-                l for l in desc.subtree_links(child)
-                if l != child and body[l] == name and not desc.child_joints(l)
+                x for x in desc.subtree_links(child)
+                if x != child and body[x] == name and not desc.child_joints(x)
             ]
             feet_list.append(_pick_foot(desc, child, leaves))
         feet = tuple(feet_list)

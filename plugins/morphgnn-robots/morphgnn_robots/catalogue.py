@@ -7,7 +7,7 @@ whose description ships with morphgnn, from ``morphgnn._robots``).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 
 from morphgnn import RobotSpec
@@ -23,7 +23,7 @@ def spec_names() -> list[str]:
     return sorted(set(own) | set(SHIPPED_WITH_MORPHGNN))
 
 
-@lru_cache(maxsize=None)
+@cache
 def _load(name: str) -> RobotSpec:
     if name in SHIPPED_WITH_MORPHGNN:
         path = resources.files("morphgnn._robots").joinpath(SHIPPED_WITH_MORPHGNN[name])
