@@ -1,0 +1,188 @@
+"""``morphgnn data``: list the known datasets, download their files, inspect recordings."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import DataError
+
+__all__ = ["register"]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``data`` sub-command and its actions to ``subparsers``."""
+    parser = subparsers.add_parser(
+        "data",
+        help="list, download and inspect datasets",
+        description="List the known datasets, download their public files, inspect recordings.",
+    )
+    sub = parser.add_subparsers(dest="data_command", metavar="ACTION")
+    parser.set_defaults(func=lambda args: (parser.print_help(), 2)[1])
+
+    p = sub.add_parser("list", help="print the known datasets (or one dataset's recordings)")
+    p.add_argument("name", nargs="?", help="a dataset name: list its recordings")
+    p.set_defaults(func=_list)
+
+    p = sub.add_parser("download", help="download a dataset's public files")
+    p.add_argument("name", help="the dataset (see 'morphgnn data list')")
+    p.add_argument(
+        "--root",
+        type=Path,
+        default=None,
+        help="where the files go (default: $MORPHGNN_DATA/NAME or ~/.cache/morphgnn/data/NAME)",
+    )
+    p.add_argument("--only", nargs="+", metavar="REC", help="only these recordings")
+    p.add_argument("--mirror", metavar="URL", help="fetch every file as URL/<file name>")
+    p.add_argument(
+        "--gdrive-url",
+        metavar="TEMPLATE",
+        help="Google Drive URL template with {id} (default: drive.google.com)",
+    )
+    p.add_argument("--dropbox-url", metavar="URL", help="replaces https://www.dropbox.com")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds per request (default 60)")
+    p.add_argument(
+        "--no-verify",
+        action="store_true",
+        help="check only the sizes of files already there, not their sha256",
+    )
+    p.set_defaults(func=_download)
+
+    p = sub.add_parser("check", help="count a downloaded dataset's windows per split")
+    p.add_argument("name", help="the dataset")
+    p.add_argument("--root", type=Path, default=None, help="where its files are")
+    p.add_argument(
+        "--history", type=int, default=None, help="window length (default: the dataset's)"
+    )
+    p.add_argument("--sensor-map", default=None, help="a sensor map name or YAML path")
+    p.set_defaults(func=_check)
+
+    p = sub.add_parser("info", help="summarise a recording file (.npz, .mat or .bag)")
+    p.add_argument("path", type=Path)
+    p.add_argument(
+        "--sensor-map", default=None, help="sensor map for raw files (default: by file type)"
+    )
+    p.set_defaults(func=_info)
+
+
+def _spec(name: str) -> Any:
+    from ..data.catalogue import SPECS
+    from ..data.dataset import DatasetSpec
+    from ..registry import DATASETS
+
+    if name in SPECS:
+        return SPECS[name]
+    if name not in DATASETS:
+        from ..registry import closest
+
+        known = sorted({*SPECS, *DATASETS.names()})
+        raise DataError(
+            f"unknown dataset '{name}'{closest(name, known)}; known: {', '.join(known)}"
+        )
+    obj = DATASETS.get(name)
+    spec = obj if isinstance(obj, DatasetSpec) else getattr(obj, "spec", None)
+    if not isinstance(spec, DatasetSpec):
+        raise DataError(f"dataset '{name}' has no table of files to download or list")
+    return spec
+
+
+def _known() -> dict[str, Any]:
+    from ..data.catalogue import SPECS
+    from ..registry import DATASETS
+
+    out: dict[str, Any] = dict(SPECS)
+    for name in DATASETS.names():
+        if name not in out:
+            try:
+                out[name] = _spec(name)
+            except Exception:  # a folder dataset or a broken plugin: listed without a table
+                out[name] = None
+    return out
+
+
+def _list(args: argparse.Namespace) -> int:
+    if args.name:
+        spec = _spec(args.name)
+        print(
+            f"{spec.name}: robot {spec.robot}, sensor map {spec.sensor_map}, "
+            f"history {spec.history}, normalize {spec.normalize}"
+        )
+        for r in spec.recordings:
+            split = (
+                f"train/val {1 - r.val_fraction:.0%}/{r.val_fraction:.0%}"
+                if (r.role == "train")
+                else r.role
+            )
+            groups = f" [{', '.join(r.groups)}]" if r.groups else ""
+            print(f"  {r.name:<28} {split:<18} {r.file}{groups}")
+        return 0
+    for name, spec in sorted(_known().items()):
+        if spec is None:
+            print(f"{name:<22} (opened from a folder with a manifest)")
+            continue
+        roles = {role: len(spec.names(role)) for role in ("train", "val", "test")}
+        counts = ", ".join(f"{n} {role}" for role, n in roles.items() if n)
+        print(f"{name:<22} {spec.robot:<14} {counts}; {spec.description}")
+    return 0
+
+
+def _download(args: argparse.Namespace) -> int:
+    from ..data.dataset import default_root
+    from ..data.download import download
+
+    spec = _spec(args.name)
+    root = args.root or default_root(spec.name)
+    paths = download(
+        spec,
+        root,
+        only=args.only,
+        mirror=args.mirror,
+        gdrive_url=args.gdrive_url,
+        dropbox_url=args.dropbox_url,
+        timeout=args.timeout,
+        verify=not args.no_verify,
+        log=lambda msg: print(msg, file=sys.stderr),
+    )
+    print(f"{len(paths)} file(s) of {spec.name} in {root}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from ..data.dataset import RecordingDataset
+
+    spec = _spec(args.name)
+    ds = RecordingDataset(spec, args.root, history=args.history, sensor_map=args.sensor_map)
+    ds.prepare()
+    for split, n in ds.summary().items():
+        print(f"{split:<24} {n:>9} windows")
+    if ds.history == spec.history and spec.expected:
+        for split, (found, _) in ds.check_counts().items():
+            print(f"{split}: {found} windows, as published")
+    return 0
+
+
+def _info(args: argparse.Namespace) -> int:
+    from ..data.recording import Recording
+
+    path: Path = args.path
+    if path.suffix == ".mat":
+        from ..data.mini_cheetah import read_mat
+
+        rec = read_mat(path, args.sensor_map or "mini_cheetah_contact")
+    elif path.suffix == ".bag":
+        from ..data.a1_grf import read_quadsdk_bag
+
+        rec = read_quadsdk_bag(path, args.sensor_map or "a1_quadsdk")
+    else:
+        rec = Recording.load(path)
+    print(
+        f"{rec.name}: robot {rec.robot or '?'}, {rec.num_steps} steps at {rec.rate:g} Hz "
+        f"({rec.duration:.1f} s)"
+    )
+    for ch in rec.channel_names:
+        cols = rec.column_names(ch)
+        shown = ", ".join(cols[:6]) + (", ..." if len(cols) > 6 else "")
+        print(f"  {ch:<10} [{len(cols)}] {shown}")
+    return 0

@@ -1,0 +1,61 @@
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+import morphgnn.data as data
+from morphgnn.data.catalogue import A1_GRF, MINI_CHEETAH_CONTACT, SPECS, a1_grf
+from morphgnn.data.dataset import DatasetSpec, RecordingDataset, RecordingInfo
+from morphgnn.errors import DataError
+
+FACTS = Path("/work/shared/facts/datasets.md")
+
+
+def test_specs_are_tables():
+    assert set(SPECS) == {"mini_cheetah_contact", "a1_grf"}
+    assert MINI_CHEETAH_CONTACT.expected["test"] == 376_662
+    assert A1_GRF.expected["test"] == 343_463
+    assert all(r.gdrive_id for r in MINI_CHEETAH_CONTACT.recordings)
+    assert all(r.url.startswith("https://www.dropbox.com/") for r in A1_GRF.recordings)
+    assert a1_grf.spec is A1_GRF
+    ds = a1_grf("/nonexistent", graph=object())
+    assert isinstance(ds, RecordingDataset) and ds.missing() == list(A1_GRF.names())
+
+
+@pytest.mark.skipif(not FACTS.is_file(), reason="facts file not present")
+def test_tables_match_the_facts_file():
+    text = FACTS.read_text()
+    rows = re.findall(
+        r"^\| (\w+) \| ([\d.]+) \| (\w+) \| ([\d.]+) \| ([^|]+) \| (https://\S+) \|", text, re.M
+    )
+    assert len(rows) == 21
+    for name, speed, _terrain, mu, role, url in rows:
+        info = A1_GRF.recording(name)
+        assert info.url == url
+        assert (info.role == "train") == role.startswith("train/val")
+        assert info.meta["speed_mps"] == float(speed) and info.meta["friction"] == float(mu)
+    ids = re.findall(r"^\| (\w+) \| ([0-9A-Za-z_-]{25,}) \|", text, re.M)
+    assert len(ids) == 15
+    for name, gid in ids:
+        assert MINI_CHEETAH_CONTACT.recording(name).gdrive_id == gid
+
+
+def test_spec_validation():
+    with pytest.raises(DataError, match="role 'tset' is not one of train, val, test"):
+        RecordingInfo("r", "r.npz", "tset")
+    with pytest.raises(DataError, match="recording name\\(s\\) repeat: r"):
+        DatasetSpec(
+            "d", "x", "m", "npz", (RecordingInfo("r", "a", "test"), RecordingInfo("r", "b", "test"))
+        )
+    with pytest.raises(DataError, match="reader 'csv' is unknown"):
+        DatasetSpec("d", "x", "m", "csv", ())
+
+
+def test_open_dataset_and_lazy_exports():
+    ds = data.open_dataset("mini_cheetah_contact", "/nonexistent", graph=object())
+    assert ds.spec is MINI_CHEETAH_CONTACT and ds.history == 150
+    assert data.WindowDataset.__name__ == "WindowDataset"
+    with pytest.raises(AttributeError):
+        data.nothing_here  # noqa: B018
