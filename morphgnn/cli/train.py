@@ -1,0 +1,100 @@
+"""``morphgnn fit | validate | test | predict | sweep | report``: training from recipes."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["register"]
+
+_OVERRIDES_HELP = "dotted overrides, e.g. trainer.max_epochs=3 model.hidden_channels=64"
+
+
+def _add_recipe(p: argparse.ArgumentParser) -> None:
+    p.add_argument("recipe", help="recipe YAML file (see docs/training.md)")
+    p.add_argument("overrides", nargs="*", metavar="KEY=VALUE", help=_OVERRIDES_HELP)
+
+
+def _add_run(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--run", metavar="PATH", default=None,
+                   help="run folder to use (default: the latest version of the recipe's name)")
+    p.add_argument("--ckpt", metavar="best|last|PATH", default="best",
+                   help="checkpoint of the run to load (default: best)")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the training sub-commands to the ``morphgnn`` parser."""
+    p = subparsers.add_parser("fit", help="train a model from a recipe, then test it")
+    _add_recipe(p)
+    p.add_argument("--resume", nargs="?", const="latest", default=None, metavar="RUN",
+                   help="continue a run from its last checkpoint (default: the latest run of "
+                        "the recipe's name; or give the run folder)")
+    p.add_argument("--no-test", action="store_true", help="do not test after training")
+    p.set_defaults(func=_fit)
+
+    for stage, text in (("validate", "score a trained run on the validation split"),
+                        ("test", "score a trained run on the test split, per test group")):
+        p = subparsers.add_parser(stage, help=text)
+        _add_recipe(p)
+        _add_run(p)
+        p.set_defaults(func=_evaluate, stage=stage)
+
+    p = subparsers.add_parser("predict", help="write per-sample predictions of a trained run")
+    _add_recipe(p)
+    _add_run(p)
+    p.add_argument("--split", choices=("train", "val", "test"), default=None,
+                   help="split to predict (default: the recipe's predict.split)")
+    p.set_defaults(func=_predict)
+
+    p = subparsers.add_parser("sweep", help="expand a sweep file into runs and run them in turn")
+    p.add_argument("sweep", help="sweep YAML file (recipe + grid)")
+    p.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
+                   help="overrides applied to every run")
+    p.add_argument("--dry-run", action="store_true", help="list the runs without running them")
+    p.set_defaults(func=_sweep)
+
+    p = subparsers.add_parser("report", help="aggregate runs into the paper's tables and figures")
+    p.add_argument("runs", help="folder holding run folders (searched recursively)")
+    p.add_argument("--out", default=None, help="output folder (default: RUNS/report)")
+    p.set_defaults(func=_report)
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from ..train.recipe import load_recipe
+    from ..train.run import fit
+
+    recipe = load_recipe(args.recipe, args.overrides)
+    resume = args.resume if args.resume not in (None, "latest") else (args.resume == "latest")
+    fit(recipe, resume=resume, test=not args.no_test)
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from ..train.recipe import load_recipe
+    from ..train.run import evaluate
+
+    recipe = load_recipe(args.recipe, args.overrides)
+    evaluate(recipe, args.stage, run=args.run, ckpt=args.ckpt)
+    return 0
+
+
+def _predict(args: argparse.Namespace) -> int:
+    from ..train.recipe import load_recipe
+    from ..train.run import predict
+
+    recipe = load_recipe(args.recipe, args.overrides)
+    predict(recipe, run=args.run, ckpt=args.ckpt, split=args.split)
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from ..train.sweep import load_sweep, run_sweep
+
+    run_sweep(load_sweep(args.sweep, args.overrides), dry_run=args.dry_run)
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from ..report import report
+
+    report(args.runs, out=args.out)
+    return 0

@@ -1,0 +1,512 @@
+"""Tables and figures from run folders: one run's metrics, or the paper's tables over many runs.
+
+:func:`report` searches a folder for runs (folders with ``config.yaml`` and
+``test_metrics.json``), groups runs that differ only in their seed into one *variant*, and
+writes, as Markdown (``report.md``) and CSV:
+
+- ``contact.csv``: per variant, state accuracy, mean F1 and per-foot F1 (mean +- std over seeds)
+  and the parameter count (the paper's Fig. 4a and Table I);
+- ``grf.csv``: RMSE per test group and variant (Table III);
+- ``ablation.csv``: MI-HGNN layers x hidden size, parameters, state accuracy (Table II);
+- ``sample_efficiency.csv``: mean F1 against the fraction of the training set (Fig. 4b);
+
+and the figures (PNG, matplotlib's Agg backend): ``sample_efficiency.png``, ``per_leg_f1.png``
+and ``grf_trace.png`` (predicted vs ground-truth z-GRF on a stretch of a test recording, from the
+runs' ``predictions/test.npz``, written by ``morphgnn predict``).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from .errors import MorphGNNError
+
+__all__ = ["report", "collect_runs", "metrics_markdown", "flat_markdown", "markdown_table",
+           "plot_run", "RunRecord", "Variant"]
+
+#: Recipe keys that do not make two runs different experiments.
+IGNORED = ("seed", "name", "run", "trainer", "predict", "data.root", "data.num_workers",
+           "data.download", "data.eval_batch_size", "data.simulate", "early_stopping.enabled",
+           "checkpoint")
+_GROUP_LABELS = {
+    "unseen_friction": "Unseen Friction", "unseen_speed": "Unseen Speed",
+    "unseen_terrain": "Unseen Terrain", "unseen_all": "Unseen All",
+    "unseen_total": "Unseen Total",
+}
+
+
+# -- formatting -----------------------------------------------------------------------------------
+def _num(v: Any, digits: int = 4) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, int) or (isinstance(v, float) and v.is_integer() and abs(v) >= 1000):
+        return f"{int(v):,}"
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.{digits}f}"
+    return str(v)
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
+    """A GitHub-flavoured Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        lines.append("| " + " | ".join(_num(v) if not isinstance(v, str) else v for v in row)
+                     + " |")
+    return "\n".join(lines)
+
+
+def _columns(result: Mapping[str, Any]) -> list[str]:
+    keys = list(result.get("metric_keys") or [])
+    overall = result.get("overall") or {}
+    prefixes = {k.split("_")[0] for k in keys}
+    per_foot = [k for k in overall if "/" in k and k.split("/")[0] in prefixes]
+    return ["samples", *keys, *per_foot]
+
+
+def _ordered_sets(sets: Mapping[str, Sequence[str]]) -> list[str]:
+    """Group-set names, the ones holding every recording (``unseen_total``) last."""
+    everything = set().union(*map(set, sets.values())) if sets else set()
+    return sorted(sets, key=lambda g: set(sets[g]) == everything and len(sets) > 1)
+
+
+def metrics_markdown(result: Mapping[str, Any]) -> str:
+    """One run's test metrics: a row per test group and recording, overall, and trivial."""
+    cols = _columns(result)
+    groups = result.get("groups") or {}
+    sets = _ordered_sets(result.get("group_sets") or {})
+    order = [g for g in sets if g in groups] + [g for g in groups if g not in sets]
+    rows = [[_GROUP_LABELS.get(g, g), *[groups[g].get(c) for c in cols]] for g in order]
+    rows.append(["**overall**", *[(result.get("overall") or {}).get(c) for c in cols]])
+    trivial = (result.get("trivial") or {}).get("overall")
+    if trivial:
+        label = "trivial (majority per foot)" if "state_acc" in cols else "trivial (mean per foot)"
+        rows.append([label, *[trivial.get(c) for c in cols]])
+    return markdown_table(["group", *cols], rows)
+
+
+def flat_markdown(values: Mapping[str, Any]) -> str:
+    """A two-column table of ``values``."""
+    return markdown_table(["metric", "value"], [[k, v] for k, v in values.items()])
+
+
+# -- one run --------------------------------------------------------------------------------------
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError as exc:  # pragma: no cover - a core dependency
+        raise MorphGNNError("plots need matplotlib: pip install matplotlib") from exc
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _epoch_curves(path: Path) -> dict[str, list[tuple[float, float]]]:
+    curves: dict[str, list[tuple[float, float]]] = {}
+    for row in _read_csv(path):
+        for key in ("train/loss_epoch", "val/loss"):
+            if row.get(key) not in (None, "") and row.get("epoch") not in (None, ""):
+                curves.setdefault(key, []).append((float(row["epoch"]), float(row[key])))
+    return curves
+
+
+def plot_run(run: Any) -> list[Path]:
+    """Figures of one run folder: loss curves, per-foot metric bars, a GRF trace if predicted."""
+    path = Path(getattr(run, "path", run))
+    out = path / "plots"
+    made: list[Path] = []
+    plt = _pyplot()
+    curves = _epoch_curves(path / "logs" / "csv" / "metrics.csv")
+    if curves:
+        fig, ax = plt.subplots(figsize=(5, 3.2))
+        for key, pts in curves.items():
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=3, label=key)
+        ax.set_xlabel("epoch")
+        ax.set_ylabel("loss")
+        ax.legend()
+        made.append(_save(fig, out / "loss.png"))
+    result = _read_json(path / "test_metrics.json")
+    if result.get("overall"):
+        feet = result.get("feet") or []
+        key = "f1" if "f1_mean" in result["overall"] else "rmse"
+        vals = [result["overall"].get(f"{key}/{f}") for f in feet]
+        triv = (result.get("trivial") or {}).get("overall") or {}
+        if feet and all(v is not None for v in vals):
+            fig, ax = plt.subplots(figsize=(5, 3.2))
+            xs = range(len(feet))
+            ax.bar([x - 0.2 for x in xs], vals, width=0.4, label=result.get("model", "model"))
+            if triv:
+                ax.bar([x + 0.2 for x in xs], [triv.get(f"{key}/{f}", 0) for f in feet],
+                       width=0.4, label="trivial")
+            ax.set_xticks(list(xs), feet)
+            ax.set_ylabel("F1" if key == "f1" else "RMSE (N)")
+            ax.legend()
+            made.append(_save(fig, out / f"per_foot_{key}.png"))
+    pred = path / "predictions" / "test.npz"
+    if pred.is_file():
+        trace = _grf_trace(plt, [(result.get("model", "model"), pred)], out / "trace.png")
+        if trace is not None:
+            made.append(trace)
+    return made
+
+
+def _save(fig: Any, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def _read_json(path: Path) -> dict[str, Any]:
+    try:
+        return json.loads(path.read_text()) if path.is_file() else {}
+    except json.JSONDecodeError:
+        return {}
+
+
+def _grf_trace(plt: Any, sources: Sequence[tuple[str, Path]], path: Path,
+               recording: str | None = None, length: int = 2000) -> Path | None:
+    """Prediction vs target of the first foot over ``length`` steps of one test recording."""
+    import numpy as np
+
+    first = np.load(sources[0][1])
+    value_key = "value" if "value" in first.files else "prob"
+    if "recording" not in first.files or value_key not in first.files:
+        return None
+    recs = first["recording"]
+    name = recording if recording in set(recs.tolist()) else str(recs[0])
+    fig, axes = plt.subplots(2, 1, figsize=(8, 4.5), sharex=True)
+    feet = first["feet"].tolist()
+    for label, src in sources:
+        data = np.load(src)
+        mask = data["recording"] == name
+        order = np.argsort(data["step"][mask])[:length]
+        step = data["step"][mask][order]
+        for i, ax in enumerate(axes[: min(2, len(feet))]):
+            if label == sources[0][0]:
+                ax.plot(step, data["target"][mask][order, i], color="k", lw=1.2,
+                        label="ground truth")
+            ax.plot(step, data[value_key][mask][order, i], lw=0.9, label=label)
+            ax.set_ylabel(f"{feet[i]}\n{'z-GRF (N)' if value_key == 'value' else 'P(contact)'}")
+    axes[0].set_title(name)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time step")
+    return _save(fig, path)
+
+
+# -- many runs ------------------------------------------------------------------------------------
+@dataclass
+class RunRecord:
+    """One finished run: where it is, its resolved recipe, test metrics and summary."""
+
+    path: Path
+    config: dict[str, Any]
+    test: dict[str, Any]
+    summary: dict[str, Any]
+
+    def flat(self) -> dict[str, Any]:
+        return _flatten(self.config)
+
+
+@dataclass
+class Variant:
+    """Runs that differ only in their seed."""
+
+    key: tuple
+    runs: list[RunRecord] = field(default_factory=list)
+    label: str = ""
+
+    @property
+    def config(self) -> dict[str, Any]:
+        return self.runs[0].config
+
+    def values(self, getter) -> list[float]:
+        out = []
+        for r in self.runs:
+            v = getter(r.test)
+            if v is not None and not (isinstance(v, float) and math.isnan(v)):
+                out.append(float(v))
+        return out
+
+
+def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, Mapping) and v:
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _ignored(key: str) -> bool:
+    return any(key == k or key.startswith(k + ".") for k in IGNORED)
+
+
+def collect_runs(root: str | os.PathLike[str]) -> list[RunRecord]:
+    """Every run folder under ``root`` with a resolved recipe and test metrics."""
+    from omegaconf import OmegaConf
+
+    root = Path(root)
+    if not root.is_dir():
+        raise MorphGNNError(f"{root}: not a folder of runs")
+    records = []
+    for cfg in sorted(root.rglob("config.yaml")):
+        test = cfg.parent / "test_metrics.json"
+        if not test.is_file():
+            continue
+        config = OmegaConf.to_container(OmegaConf.load(cfg), resolve=False)
+        records.append(RunRecord(cfg.parent, config, _read_json(test),
+                                 _read_json(cfg.parent / "summary.json")))
+    return records
+
+
+def _variants(records: Sequence[RunRecord]) -> list[Variant]:
+    by_key: dict[tuple, Variant] = {}
+    for r in records:
+        flat = r.flat()
+        key = tuple(sorted((k, json.dumps(v, sort_keys=True)) for k, v in flat.items()
+                           if not _ignored(k) and v is not None))
+        by_key.setdefault(key, Variant(key)).runs.append(r)
+    variants = list(by_key.values())
+    for v in variants:
+        v.label = _label(v, variants)
+    return sorted(variants, key=lambda v: v.label)
+
+
+def _model_name(v: Variant) -> str:
+    aug = (v.config.get("data") or {}).get("augment") or {}
+    return v.config["model"]["name"] + ("-aug" if aug else "")
+
+
+def _label(v: Variant, variants: Sequence[Variant]) -> str:
+    """The model's name (``-aug`` with augmentation) and the keys its sibling variants vary."""
+    name = _model_name(v)
+    same = [o for o in variants if _model_name(o) == name
+            and o.config["head"]["name"] == v.config["head"]["name"]]
+    mine = dict(v.key)
+    keys = {k for o in same for k in dict(o.key)} | set(mine)
+    shown = sorted(k for k in keys if not k.startswith(("data.augment", "data.train_fraction"))
+                   and any(dict(o.key).get(k) != mine.get(k) for o in same))
+    parts = [f"{k.split('.')[-1]}={json.loads(mine[k]) if k in mine else '-'}" for k in shown]
+    return name + (f" ({', '.join(parts)})" if parts else "")
+
+
+def _stats(values: Sequence[float]) -> tuple[float | None, float | None]:
+    if not values:
+        return None, None
+    mean = sum(values) / len(values)
+    if len(values) < 2:
+        return mean, 0.0
+    var = sum((x - mean) ** 2 for x in values) / (len(values) - 1)
+    return mean, math.sqrt(var)
+
+
+def _pm(values: Sequence[float], digits: int = 3) -> str:
+    mean, std = _stats(values)
+    if mean is None:
+        return ""
+    return f"{mean:.{digits}f} +- {std:.{digits}f}" if len(values) > 1 else f"{mean:.{digits}f}"
+
+
+def _params(v: Variant) -> int | None:
+    t = v.runs[0].test
+    return t.get("num_parameters_published") or t.get("num_parameters")
+
+
+def _write_csv(path: Path, header: Sequence[str], rows: Sequence[Sequence[Any]]) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+    return path
+
+
+def _contact_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    rows, csv_rows = [], []
+    feet: list[str] = []
+    for v in variants:
+        feet = feet or list(v.runs[0].test.get("feet") or [])
+    for v in variants:
+        acc = v.values(lambda t: t["overall"].get("state_acc"))
+        f1 = v.values(lambda t: t["overall"].get("f1_mean"))
+        legs = [v.values(lambda t, f=f: t["overall"].get(f"f1/{f}")) for f in feet]
+        rows.append([v.label, _params(v), len(v.runs), _pm(acc), _pm(f1), *[_pm(x) for x in legs]])
+        csv_rows.append([v.label, _params(v), len(v.runs), *_stats(acc), *_stats(f1),
+                         *[s for x in legs for s in _stats(x)]])
+    md += ["## Contact detection (test set)", "",
+           markdown_table(["model", "parameters", "seeds", "state accuracy", "mean F1",
+                           *[f"F1 {f}" for f in feet]], rows), ""]
+    _write_csv(out / "contact.csv",
+               ["model", "parameters", "seeds", "state_acc_mean", "state_acc_std", "f1_mean_mean",
+                "f1_mean_std", *[f"f1_{f}_{s}" for f in feet for s in ("mean", "std")]], csv_rows)
+
+
+def _grf_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    groups: list[str] = []
+    for v in variants:
+        sets = (_ordered_sets(v.runs[0].test.get("group_sets") or {})
+                or list(v.runs[0].test.get("groups") or {}))
+        groups += [g for g in sets if g not in groups]
+    groups.append("overall")
+
+    def getter(g):
+        return lambda t: (t.get("overall") if g == "overall" else
+                          (t.get("groups") or {}).get(g, {})).get("rmse")
+
+    rows = [[_GROUP_LABELS.get(g, g), *[_pm(v.values(getter(g))) for v in variants]]
+            for g in groups]
+    md += ["## Ground reaction force estimation, RMSE in N (test set)", "",
+           markdown_table(["test group", *[f"{v.label} ({len(v.runs)} runs)" for v in variants]],
+                          rows), ""]
+    _write_csv(out / "grf.csv", ["group", *[f"{v.label} {s}" for v in variants
+                                            for s in ("mean", "std")]],
+               [[g, *[s for v in variants for s in _stats(v.values(getter(g)))]]
+                for g in groups])
+
+
+def _ablation_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    cand = [v for v in variants if v.config["model"]["name"] == "mihgnn"
+            and v.config["data"].get("train_fraction") is None]
+    if len({(v.config["model"].get("num_layers"), v.config["model"].get("hidden_channels"))
+            for v in cand}) < 2:
+        return
+    cand.sort(key=lambda v: (v.config["model"].get("num_layers", 0),
+                             v.config["model"].get("hidden_channels", 0)))
+    rows = [[v.config["model"].get("num_layers"), v.config["model"].get("hidden_channels"),
+             _params(v), _pm(v.values(lambda t: t["overall"].get("state_acc")), 4)] for v in cand]
+    md += ["## Ablation: MI-HGNN layers x hidden size", "",
+           markdown_table(["layers", "hidden size", "parameters", "test state accuracy"], rows),
+           ""]
+    _write_csv(out / "ablation.csv", ["layers", "hidden", "parameters", "state_acc_mean",
+                                      "state_acc_std"],
+               [[r[0], r[1], r[2], *_stats(v.values(lambda t: t["overall"].get("state_acc")))]
+                for r, v in zip(rows, cand)])
+
+
+def _fraction(v: Variant) -> float | None:
+    frac = v.config["data"].get("train_fraction")
+    if frac is not None:
+        return float(frac)
+    s = v.runs[0].summary
+    windows = s.get("windows") or {}
+    if windows.get("train") and "val" in windows:
+        return windows["train"] / (s.get("train_windows_full", windows["train"]) + windows["val"])
+    return None
+
+
+def _sample_efficiency(variants: Sequence[Variant], out: Path, md: list[str], plt) -> list[Path]:
+    series: dict[str, list[tuple[float, list[float]]]] = {}
+    for v in variants:
+        if v.config["data"].get("train_fraction") is None and not any(
+                o.config["data"].get("train_fraction") is not None
+                and o.config["model"]["name"] == v.config["model"]["name"] for o in variants):
+            continue
+        frac = _fraction(v)
+        if frac is None:
+            continue
+        name = _model_name(v)
+        series.setdefault(name, []).append((frac, v.values(lambda t: t["overall"].get("f1_mean"))))
+    series = {k: sorted(pts) for k, pts in series.items() if len(pts) > 1}
+    if not series:
+        return []
+    rows = [[name, f"{frac:.4g}", len(vals), _pm(vals)] for name, pts in series.items()
+            for frac, vals in pts]
+    md += ["## Sample efficiency: mean F1 against the training fraction", "",
+           markdown_table(["model", "fraction of train + val", "seeds", "mean F1"], rows), ""]
+    _write_csv(out / "sample_efficiency.csv", ["model", "fraction", "seeds", "f1_mean", "f1_std"],
+               [[name, frac, len(vals), *_stats(vals)] for name, pts in series.items()
+                for frac, vals in pts])
+    fig, ax = plt.subplots(figsize=(5.5, 3.5))
+    for name, pts in series.items():
+        xs = [p[0] for p in pts]
+        means = [_stats(p[1])[0] for p in pts]
+        stds = [_stats(p[1])[1] for p in pts]
+        ax.errorbar(xs, means, yerr=stds, marker="o", ms=4, capsize=3, label=name)
+    ax.set_xscale("log")
+    ax.set_xlabel("fraction of the training set")
+    ax.set_ylabel("mean F1 (test)")
+    ax.legend()
+    return [_save(fig, out / "sample_efficiency.png")]
+
+
+def _per_leg(variants: Sequence[Variant], out: Path, plt) -> list[Path]:
+    if not variants:
+        return []
+    feet = list(variants[0].runs[0].test.get("feet") or [])
+    if not feet:
+        return []
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    width = 0.8 / len(variants)
+    for i, v in enumerate(variants):
+        stats = [_stats(v.values(lambda t, f=f: t["overall"].get(f"f1/{f}"))) for f in feet]
+        xs = [j + (i - (len(variants) - 1) / 2) * width for j in range(len(feet))]
+        ax.bar(xs, [s[0] or 0 for s in stats], width=width, yerr=[s[1] or 0 for s in stats],
+               capsize=2, label=v.label)
+    ax.set_xticks(range(len(feet)), feet)
+    ax.set_ylabel("F1 (test)")
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=7)
+    return [_save(fig, out / "per_leg_f1.png")]
+
+
+def report(runs: str | os.PathLike[str], out: str | os.PathLike[str] | None = None,
+           echo=print) -> dict[str, Path]:
+    """Aggregate every run under ``runs`` into ``out`` (default ``runs/report``)."""
+    records = collect_runs(runs)
+    if not records:
+        raise MorphGNNError(f"{runs}: no finished runs (folders with config.yaml and "
+                            "test_metrics.json); train and test some first")
+    out = Path(out) if out is not None else Path(runs) / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _pyplot()
+    variants = _variants(records)
+    md = [f"# Report of {len(records)} runs under {Path(runs).resolve()}", ""]
+    made: list[Path] = []
+    contact = [v for v in variants if v.config["head"]["name"] == "contact"]
+    grf = [v for v in variants if v.config["head"]["name"] == "grf"]
+    full_contact = [v for v in contact if v.config["data"].get("train_fraction") is None]
+    if full_contact:
+        _contact_table(full_contact, out, md)
+        _ablation_table(contact, out, md)
+        made += _per_leg(full_contact, out, plt)
+    made += _sample_efficiency(contact, out, md, plt)
+    if grf:
+        _grf_table(grf, out, md)
+        sources = [(v.label, r.path / "predictions" / "test.npz") for v in grf for r in v.runs[:1]
+                   if (r.path / "predictions" / "test.npz").is_file()]
+        if sources:
+            trace = _grf_trace(plt, sources, out / "grf_trace.png", recording="Uniform")
+            if trace is not None:
+                made.append(trace)
+    sizes = list({(v.config["head"]["name"], v.label): [v.config["head"]["name"], v.label,
+                                                        _params(v)] for v in variants}.values())
+    md += ["## Model sizes", "", markdown_table(["task", "model", "parameters"], sizes), ""]
+    _write_csv(out / "model_sizes.csv", ["task", "model", "parameters"], sizes)
+    if made:
+        md += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in made] + [""]
+    (out / "report.md").write_text("\n".join(md))
+    echo("\n".join(md))
+    echo(f"report written to {out}")
+    files = {p.stem: p for p in made}
+    files["report"] = out / "report.md"
+    return files

@@ -1,0 +1,86 @@
+r"""The ground-reaction-force head: foot-wise regression of the vertical GRF (section III-C).
+
+Networks output one value per foot (the z component of the world-frame force, in N) and are
+trained with the foot-wise mean squared error
+
+.. math::
+    \mathcal{L}(\mathbf{y}, \mathbf{c}) = \sum_{i=1}^{n_f} \mathcal{L}_{\mathrm{MSE}}(y_i, c_i),
+
+each term averaged over the batch. Metrics are the RMSE over every sample and foot, per foot and
+per test group.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+from torch import Tensor
+
+from ..errors import ModelError
+from .base import TaskHead
+from .metrics import RegressionMetrics
+
+__all__ = ["GRFHead"]
+
+
+class GRFHead(TaskHead):
+    r"""Vertical ground reaction force per foot.
+
+    Args:
+        feet (Sequence[str]): foot names, in output and label order.
+        groups (Sequence[str], optional): sample groups metrics are split by (default: ``None``).
+        group_sets (Mapping[str, Sequence[str]], optional): named unions of groups, such as the
+            paper's test groups (default: ``None``).
+        reduction (str, optional): ``"sum"`` over feet (the paper) or ``"mean"``
+            (default: ``"sum"``).
+
+    Shapes:
+        - **output:** :math:`(B, n_f, 1)` or :math:`(B, n_f)`
+        - **target:** :math:`(B, n_f)`, N
+    """
+
+    name = "grf"
+    target = "grf_z"
+    out_channels = 1
+    formats = ("per_foot",)
+    metric_keys = ("rmse",)
+    higher_is_better = False
+
+    def __init__(
+        self,
+        feet: Sequence[str],
+        groups: Sequence[str] | None = None,
+        group_sets: Mapping[str, Sequence[str]] | None = None,
+        reduction: str = "sum",
+    ) -> None:
+        super().__init__(feet, groups, group_sets)
+        if reduction not in ("sum", "mean"):
+            raise ModelError(f"grf head: reduction must be 'sum' or 'mean', found {reduction!r}")
+        self.reduction = reduction
+
+    def _values(self, output: Tensor) -> Tensor:
+        return self.per_foot(output)[..., 0]
+
+    def loss(self, output: Tensor, target: Tensor) -> Tensor:
+        err = (self._values(output) - target.to(output.dtype)).square().mean(0)
+        return err.sum() if self.reduction == "sum" else err.mean()
+
+    def predict(self, output: Tensor) -> dict[str, Tensor]:
+        """``value``: the predicted force per foot, N."""
+        return {"value": self._values(output)}
+
+    def new_metrics(self) -> RegressionMetrics:
+        return RegressionMetrics(self.feet, self.groups)
+
+    def update_metrics(self, metrics: RegressionMetrics, output: Tensor, target: Tensor,
+                       group: Tensor | None = None) -> None:
+        metrics.update(self._values(output), target, group)
+
+    def trivial(self, train_targets: Tensor) -> dict[str, Tensor]:
+        """The mean training force of every foot."""
+        return {"value": train_targets.double().mean(0)}
+
+    def update_constant(self, metrics: RegressionMetrics, constant: Mapping[str, Tensor],
+                        target: Tensor, group: Tensor | None = None) -> None:
+        value = constant["value"].reshape(1, -1).expand(target.shape[0], -1)
+        metrics.update(value, target, group)

@@ -1,0 +1,145 @@
+"""Building a recipe's components: robot, graph, datamodule, head and network.
+
+:func:`build` seeds everything, loads the robot, builds its graph, opens the dataset, creates the
+head and constructs the network, filling the parameters it needs from the robot and the data by
+name (:func:`build_network`).
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import torch
+
+from ..errors import MorphGNNError, RecipeError
+from .recipe import Recipe, check_component_args, resolve
+
+__all__ = ["Components", "build", "build_network", "num_parameters", "published_parameters"]
+
+
+@dataclass
+class Components:
+    """Everything a recipe names, built."""
+
+    recipe: Recipe
+    robot: Any
+    graph: Any
+    datamodule: Any
+    head: Any
+    network: Any
+    input_format: str
+
+    @property
+    def trainable(self) -> bool:
+        return isinstance(self.network, torch.nn.Module) and any(
+            p.requires_grad for p in self.network.parameters())
+
+
+# -- building -------------------------------------------------------------------------------------
+def _seed(seed: int) -> None:
+    import lightning as L
+
+    L.seed_everything(int(seed), workers=True, verbose=False)
+
+
+def _load_robot(name: str, source: str) -> Any:
+    import morphgnn
+
+    try:
+        robot = morphgnn.load_robot(name)
+    except MorphGNNError as exc:
+        raise RecipeError(f"{source}: robot '{name}': {exc}") from None
+    return robot
+
+
+def build_network(model_cls: Any, args: Mapping[str, Any], context: Mapping[str, Any],
+                  source: str = "recipe") -> Any:
+    """Construct a network, filling the parameters morphgnn knows from ``context`` by name.
+
+    ``context`` holds ``graph``, ``robot``, ``in_channels``, ``history``, ``out_channels``,
+    ``columns`` (the flat sequence's ``(channel, column)`` pairs), ``feet`` and ``num_feet``.
+    A class whose constructor needs an argument that is neither in the recipe nor in the
+    context, but that has ``from_robot(robot, columns=..., **kwargs)``, is built through it.
+    """
+    try:
+        params = inspect.signature(model_cls).parameters
+    except (TypeError, ValueError):
+        params = {}
+    provided = [p for p in params if p in context]
+    check_component_args("model", model_cls, args, provided, source)
+    kwargs = {p: context[p] for p in provided}
+    kwargs.update(args)
+    required = [p for p, v in params.items() if v.default is inspect.Parameter.empty
+                and v.kind not in (v.VAR_POSITIONAL, v.VAR_KEYWORD) and p not in kwargs]
+    if required and hasattr(model_cls, "from_robot"):
+        extra = {k: v for k, v in kwargs.items() if k not in required and k in params
+                 and k not in ("robot", "columns")}
+        return model_cls.from_robot(context["robot"], columns=context.get("columns"), **extra)
+    if required:
+        raise RecipeError(
+            f"{source}: model {model_cls.__name__} needs {', '.join(required)}, which neither "
+            "the recipe nor the robot and data provide"
+        )
+    return model_cls(**kwargs)
+
+
+def build(recipe: Recipe, prepare: bool = True) -> Components:
+    """Build the components of ``recipe`` (seeding everything first)."""
+    import morphgnn
+
+    from .datamodule import MorphGNNDataModule
+
+    source = str(recipe.path or "recipe")
+    _seed(recipe["seed"])
+    robot = _load_robot(recipe["robot"], source)
+    try:
+        graph = morphgnn.build_graph(robot, sharing=recipe["sharing"])
+    except MorphGNNError as exc:
+        raise RecipeError(f"{source}: sharing '{recipe['sharing']}': {exc}") from None
+    model_cfg = dict(recipe["model"])
+    model_cls = resolve("model", model_cfg.pop("name"))
+    head_cfg = dict(recipe["head"])
+    head_cls = resolve("head", head_cfg.pop("name"))
+    input_format = getattr(model_cls, "input_format", "graph")
+    dm = MorphGNNDataModule(recipe["dataset"], recipe["data"], graph, input_format,
+                            getattr(head_cls, "target", None), recipe["seed"], source)
+    if prepare:
+        dm.prepare_data()
+    dm.setup()
+    check_component_args("head", head_cls, head_cfg, ("feet", "groups", "group_sets"), source)
+    head = head_cls(feet=graph.feet, groups=dm.groups, group_sets=dm.group_sets, **head_cfg)
+    head.bind(model_cls)
+    if input_format == "graph":
+        out = head.output_size()
+    elif head.output_format == "state":
+        out = 2**head.num_feet
+    else:
+        out = head.num_feet * head.out_channels
+    context = {
+        "graph": graph, "robot": robot, "history": int(recipe["data"]["history"]),
+        "in_channels": dm.in_channels() if input_format != "channels" else None,
+        "out_channels": out, "feet": tuple(graph.feet), "num_feet": len(graph.feet),
+        "columns": dm.sequence_columns() if input_format == "sequence" else None,
+    }
+    _seed(recipe["seed"])  # the network's initial weights depend on the seed only
+    network = build_network(model_cls, model_cfg, context, source)
+    return Components(recipe, robot, graph, dm, head, network, input_format)
+
+
+def num_parameters(network: Any) -> int:
+    if not isinstance(network, torch.nn.Module):
+        return 0
+    return sum(p.numel() for p in network.parameters())
+
+
+def published_parameters(network: Any) -> int | None:
+    """The count in the convention of the network's original code, where it differs."""
+    count = getattr(network, "num_coefficients", None)
+    if callable(count):
+        try:
+            return int(count(with_zero=True))
+        except TypeError:
+            return int(count())
+    return None

@@ -1,0 +1,116 @@
+"""``morphgnn report``: the paper's tables and figures from run folders."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from morphgnn.errors import MorphGNNError
+from morphgnn.report import collect_runs, metrics_markdown, report
+
+FEET = ["FR_foot", "FL_foot", "RR_foot", "RL_foot"]
+
+
+def _run(root: Path, name: str, config: dict, test: dict, summary: dict | None = None) -> Path:
+    path = root / name / "version_0"
+    path.mkdir(parents=True)
+    base = {"seed": 0, "robot": "mini_cheetah", "dataset": "mini_cheetah_contact",
+            "data": {"root": "/data", "history": 150, "train_fraction": None, "augment": None},
+            "trainer": {"max_epochs": 100}, "run": {"dir": str(root)}}
+    cfg = {**base, **config, "data": {**base["data"], **config.get("data", {})}, "name": name}
+    (path / "config.yaml").write_text(yaml.safe_dump(cfg))
+    (path / "test_metrics.json").write_text(json.dumps({"feet": FEET, **test}))
+    (path / "summary.json").write_text(json.dumps(summary or {}))
+    return path
+
+
+def _contact(acc: float, f1: float, params: int = 1000) -> dict:
+    overall = {"samples": 100, "state_acc": acc, "f1_mean": f1,
+               **{f"f1/{f}": f1 for f in FEET}}
+    return {"overall": overall, "groups": {}, "num_parameters": params,
+            "metric_keys": ["state_acc", "f1_mean"]}
+
+
+def _grf(rmse: float) -> dict:
+    groups = {g: {"samples": 10, "rmse": rmse + i} for i, g in
+              enumerate(["unseen_friction", "unseen_speed", "unseen_all", "unseen_total"])}
+    return {"overall": {"samples": 40, "rmse": rmse}, "groups": groups, "num_parameters": 5,
+            "metric_keys": ["rmse"],
+            "group_sets": {"unseen_total": ["a", "b"], "unseen_friction": ["a"],
+                           "unseen_speed": ["b"], "unseen_all": ["b"]}}
+
+
+@pytest.fixture
+def runs(tmp_path: Path) -> Path:
+    mihgnn = {"model": {"name": "mihgnn", "hidden_channels": 128, "num_layers": 8},
+              "head": {"name": "contact"}}
+    for seed, acc in enumerate([0.87, 0.89]):
+        _run(tmp_path, f"seeds/mihgnn__seed={seed}", {**mihgnn, "seed": seed}, _contact(acc, 0.9))
+    cnn = {"model": {"name": "cnn"}, "head": {"name": "contact"}}
+    _run(tmp_path, "seeds/cnn__seed=0", cnn, _contact(0.7, 0.85, 10_855_440))
+    _run(tmp_path, "seeds/cnn_aug__seed=0", {**cnn, "data": {"augment": {"name": "mirror"}}},
+         _contact(0.77, 0.87))
+    for L, h in ((4, 5), (12, 256)):
+        _run(tmp_path, f"ablation/L{L}_h{h}",
+             {"model": {"name": "mihgnn", "hidden_channels": h, "num_layers": L},
+              "head": {"name": "contact"}}, _contact(0.85 + L / 1000, 0.9))
+    for frac in (0.025, 0.85):
+        _run(tmp_path, f"eff/mihgnn__{frac}", {**mihgnn, "data": {"train_fraction": frac}},
+             _contact(0.8, 0.8 + frac / 10))
+    a1 = {"robot": "a1", "dataset": "a1_grf", "head": {"name": "grf"}}
+    for seed, rmse in enumerate([9.0, 9.2]):
+        p = _run(tmp_path, f"a1/mihgnn__seed={seed}",
+                 {**a1, "seed": seed, "model": {"name": "mihgnn"}}, _grf(rmse))
+        pred = p / "predictions"
+        pred.mkdir()
+        steps = np.arange(50)
+        np.savez(pred / "test.npz", recording=np.array(["Uniform"] * 50), feet=np.array(FEET),
+                 step=steps, value=np.ones((50, 4)), target=np.zeros((50, 4)))
+    _run(tmp_path, "a1/fbd", {**a1, "model": {"name": "fbd"}}, _grf(20.0))
+    (tmp_path / "unfinished" / "version_0").mkdir(parents=True)
+    (tmp_path / "unfinished" / "version_0" / "config.yaml").write_text("seed: 0\n")
+    return tmp_path
+
+
+def test_report_writes_the_tables_and_figures(runs: Path, tmp_path: Path):
+    assert len(collect_runs(runs)) == 11  # the unfinished run is skipped
+    files = report(runs, out=tmp_path / "out", echo=lambda *_: None)
+    out = tmp_path / "out"
+    text = (out / "report.md").read_text()
+    rows = {r["model"]: r for r in csv.DictReader(open(out / "contact.csv"))}
+    m = next(r for k, r in rows.items() if k.startswith("mihgnn") and r["seeds"] == "2")
+    assert "hidden_channels=128, num_layers=8" in next(k for k, r in rows.items() if r is m)
+    assert float(m["state_acc_mean"]) == pytest.approx(0.88)
+    assert float(m["state_acc_std"]) == pytest.approx(np.std([0.87, 0.89], ddof=1))
+    assert m["seeds"] == "2"
+    assert "cnn-aug" in rows and "cnn" in rows  # CNN-aug is its own row
+    abl = list(csv.DictReader(open(out / "ablation.csv")))
+    assert [(r["layers"], r["hidden"]) for r in abl] == [("4", "5"), ("8", "128"), ("12", "256")]
+    eff = list(csv.DictReader(open(out / "sample_efficiency.csv")))
+    assert [float(r["fraction"]) for r in eff] == [0.025, 0.85]
+    grf = {r["group"]: r for r in csv.DictReader(open(out / "grf.csv"))}
+    assert list(grf)[:4] == ["unseen_friction", "unseen_speed", "unseen_all", "unseen_total"]
+    key = next(k for k in grf["overall"] if k.startswith("mihgnn") and k.endswith("mean"))
+    assert float(grf["overall"][key]) == pytest.approx(9.1)
+    assert "Unseen Friction" in text and "10,855,440" in text and "0.880 +- 0.014" in text
+    for name in ("sample_efficiency", "per_leg_f1", "grf_trace"):
+        assert files[name].is_file() and files[name].stat().st_size > 1000
+
+
+def test_report_without_runs_is_an_error(tmp_path: Path):
+    with pytest.raises(MorphGNNError, match="no finished runs"):
+        report(tmp_path, echo=lambda *_: None)
+
+
+def test_metrics_markdown_orders_groups_and_adds_the_trivial_row():
+    result = _grf(9.0)
+    result["trivial"] = {"overall": {"samples": 40, "rmse": 30.0}}
+    text = metrics_markdown(result)
+    lines = text.splitlines()
+    assert lines[2].startswith("| Unseen Friction") and "Unseen Total" in lines[5]
+    assert "trivial (mean per foot)" in lines[-1] and "30.0000" in lines[-1]
