@@ -1,0 +1,149 @@
+"""``morphgnn simulate`` and ``morphgnn simulate-suite``: datasets from MuJoCo simulation."""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+from pathlib import Path
+from typing import Any
+
+from ..errors import DataError
+
+__all__ = ["register"]
+
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
+
+
+def register(subparsers: Any) -> None:
+    """Add ``simulate`` and ``simulate-suite`` to ``subparsers``."""
+    p = subparsers.add_parser(
+        "simulate",
+        help="simulate a robot walking and save the recording",
+        description="Walk a robot of the catalogue in MuJoCo and record the standard channels "
+        "(q, qd, tau, IMU, foot kinematics, contacts, ground reaction forces, base pose). "
+        "Needs the optional dependency: pip install 'morphgnn[sim]'.",
+    )
+    p.add_argument("robot", help="a robot of the catalogue (mini_cheetah, a1, g1, ...)")
+    p.add_argument("--out", type=Path, required=True, help="folder for the recording")
+    p.add_argument("--terrain", default="flat", help="flat, slope:DEG or rough[:H] (default flat)")
+    p.add_argument("--friction", type=_float, default=1.0, help="friction coefficient (default 1)")
+    p.add_argument("--speed", type=_float, default=0.5, help="forward speed, m/s (default 0.5)")
+    p.add_argument(
+        "--gait",
+        default="trot",
+        help="trot, walk, bound, pace, gallop, pronk, stand; biped_step for bipeds",
+    )
+    p.add_argument(
+        "--path",
+        default="straight",
+        help="straight, figure8, circle_left, circle_right or mixed (default straight)",
+    )
+    p.add_argument("--seconds", type=_float, default=10.0, help="recorded duration (default 10)")
+    p.add_argument(
+        "--rate",
+        type=_float,
+        default=None,
+        help="recording rate, Hz (default: mini_cheetah 1000, others 500)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="terrain and noise seed (default 0)")
+    p.add_argument(
+        "--noise",
+        default=None,
+        help="sensor noise: a scale of the reference levels (1 = typical) or "
+        "FAMILY=STD,... (families q, qd, tau, imu_acc, imu_omega, foot_pos, foot_vel)",
+    )
+    p.add_argument(
+        "--format",
+        choices=("npz", "mat"),
+        default="npz",
+        help="npz (project format) or mat (Mini-Cheetah layout, plus the npz)",
+    )
+    p.add_argument("--name", default=None, help="recording name (default: from the parameters)")
+    p.add_argument(
+        "--on-fall",
+        choices=("reset", "stop"),
+        default="reset",
+        help="after a fall: put the robot back on its feet, or stop (default reset)",
+    )
+    p.set_defaults(func=_simulate)
+
+    from ..sim.suite import SUITES
+
+    s = subparsers.add_parser(
+        "simulate-suite",
+        help="generate a suite of simulated recordings with a manifest",
+        description="Generate a folder of simulated recordings and its manifest (readable by "
+        "the folder dataset). Suites: " + ", ".join(SUITES) + ".",
+    )
+    s.add_argument("suite", help="the suite: " + ", ".join(SUITES))
+    s.add_argument("--out", type=Path, required=True, help="the suite folder")
+    s.add_argument(
+        "--seconds",
+        type=_float,
+        default=None,
+        help="length of every recording (default: the suite's)",
+    )
+    s.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    s.add_argument(
+        "--format",
+        choices=("npz", "mat"),
+        default="npz",
+        help="also write the Mini-Cheetah .mat layout with 'mat'",
+    )
+    s.set_defaults(func=_suite)
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from ..sim.engine import SimulationFall, simulate
+    from ..sim.recorder import save_mini_cheetah_mat
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", SimulationFall)
+        rec = simulate(
+            args.robot,
+            terrain=args.terrain,
+            friction=args.friction,
+            speed=args.speed,
+            gait=args.gait,
+            seconds=args.seconds,
+            rate=args.rate,
+            seed=args.seed,
+            noise=args.noise,
+            path=args.path,
+            on_fall=args.on_fall,
+            name=args.name,
+        )
+    for w in caught:
+        print(f"warning: {w.message}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = rec.save(args.out / f"{rec.name}.npz")
+    written = [path]
+    if args.format == "mat":
+        written.append(save_mini_cheetah_mat(rec, args.out / f"{rec.name}.mat"))
+    m = rec.meta
+    print(
+        f"{rec.name}: {rec.num_steps} steps at {rec.rate:g} Hz; forward speed "
+        f"{m['forward_speed']:.3f} m/s (commanded {args.speed:g}); mean vertical GRF / weight "
+        f"{m['grf_z_over_weight']:.3f}; falls {len(m['falls'])}; "
+        f"{m['realtime_factor']:.2f}x real time"
+    )
+    for p in written:
+        print(f"wrote {p}")
+    return 0
+
+
+def _suite(args: argparse.Namespace) -> int:
+    from ..sim.suite import generate_suite
+
+    if args.workers < 1:
+        raise DataError(f"--workers must be at least 1, not {args.workers}")
+    path = generate_suite(
+        args.suite, args.out, seconds=args.seconds, workers=args.workers, fmt=args.format
+    )
+    print(f"wrote {path / 'manifest.yaml'}")
+    return 0
