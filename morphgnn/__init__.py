@@ -18,10 +18,20 @@ from .errors import (
     RecipeError,
     RobotSpecError,
 )
-from .graph import Branch, MorphologyGraph, build_graph
 from .robot import Robot, RobotSpec, load_robot
 
 __version__ = "0.1.0"
+
+_GRAPH_NAMES = ("Branch", "MorphologyGraph", "build_graph")
+
+
+def __getattr__(name: str):
+    # graph names import torch: load them on first use only
+    if name in _GRAPH_NAMES:
+        from . import graph
+
+        return getattr(graph, name)
+    raise AttributeError(f"module 'morphgnn' has no attribute {name!r}")
 
 __all__ = [
     "__version__",
