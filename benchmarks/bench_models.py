@@ -1,0 +1,457 @@
+"""MI-HGNN benchmarks: the fast engine beside the PyTorch Geometric path, in one run.
+
+Usage: python benchmarks/bench_models.py [--out docs/performance.md] [--repeats 5] [--threads N]
+                                        [--quick]
+
+Sections (the paper's contact configuration unless noted: Mini-Cheetah graph, h=128, L=8,
+inputs base 900 / joint 300 / foot 900, float32, batch 30, Adam lr 1e-4):
+
+(a) end-to-end training, samples/s: windows of a synthetic in-memory recording -> node features
+    -> forward -> backward -> Adam step. Fast path: ``WindowDataset.loader`` (one gather per
+    batch) + ``FeatureBuilder`` + ``MIHGNN``. PyG path: one ``HeteroData`` per window (the same
+    feature builder on that window), PyG ``DataLoader`` collation, ``PyGMIHGNN`` (HeteroConv).
+(b) model only, forward + backward at batch 30 (inputs prepared beforehand).
+(c) inference at a large batch, samples/s and GFLOP/s, beside the float32 matmul peak measured
+    in the same run.
+(d) single-sample latency on one thread, p50 / p99: the contact model, the small ablation
+    model (L=4, h=25), the streaming estimator's step, and the PyG model.
+(e) the GEMM floor of a training step: only its matrix products, on random data.
+
+Fast and PyG measurements alternate within every repeat; the report gives medians over repeats.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+from typing import Callable
+
+import numpy as np
+import torch
+
+import morphgnn
+from morphgnn.data.features import FeatureBuilder
+from morphgnn.data.recording import Recording
+from morphgnn.data.sensor_map import standard_contact
+from morphgnn.data.windows import WindowStore
+from morphgnn.models import MIHGNN
+from morphgnn.models.pyg import hetero_batch
+from morphgnn.realtime import StreamingEstimator, layout_from_sensor_map
+
+HISTORY = 150
+BATCH = 30
+
+
+# -- set-up -----------------------------------------------------------------------------------
+def synthetic_recording(graph, steps: int = 4000, seed: int = 0) -> Recording:
+    """Smooth random standard channels of ``graph``'s robot (q, qd, IMU, feet, contact)."""
+    rng = np.random.default_rng(seed)
+
+    def signal(k: int) -> np.ndarray:
+        return np.cumsum(rng.standard_normal((steps, k)), axis=0) * 0.01
+
+    xyz = [f"{f}.{a}" for f in graph.feet for a in "xyz"]
+    channels = {
+        "q": signal(len(graph.joints)),
+        "qd": signal(len(graph.joints)),
+        "imu_acc": signal(3),
+        "imu_omega": signal(3),
+        "foot_pos": signal(3 * len(graph.feet)),
+        "foot_vel": signal(3 * len(graph.feet)),
+        "contact": (rng.random((steps, len(graph.feet))) > 0.5).astype(np.float32),
+    }
+    columns = {
+        "q": graph.joints,
+        "qd": graph.joints,
+        "imu_acc": list("xyz"),
+        "imu_omega": list("xyz"),
+        "foot_pos": xyz,
+        "foot_vel": xyz,
+        "contact": graph.feet,
+    }
+    return Recording("synthetic", channels, columns, 1000.0, graph.robot)
+
+
+class Setup:
+    """The graph, data pipeline and the two models (same weights) of the benchmark."""
+
+    def __init__(self, steps: int = 4000, hidden: int = 128, layers: int = 8) -> None:
+        self.graph = morphgnn.build_graph(morphgnn.load_robot("mini_cheetah"))
+        self.sensor_map = standard_contact()
+        self.layout = self.sensor_map.bind(self.graph)
+        rec = synthetic_recording(self.graph, steps)
+        self.store = WindowStore.from_arrays(
+            [(rec.name, self.layout.sample(rec), self.layout.targets(rec))]
+        )
+        self.windows = self.store.windows(HISTORY)
+        self.features = FeatureBuilder(self.graph, self.layout, HISTORY, "window")
+        torch.manual_seed(0)
+        self.model = MIHGNN(self.graph, self.features.feature_sizes, hidden, layers, 2)
+        self.pyg = self.model.to_pyg()
+
+
+class PerSampleHeteroData(torch.utils.data.Dataset):
+    """The PyG path's dataset: one normalised ``HeteroData`` per window."""
+
+    def __init__(self, setup: Setup) -> None:
+        self.s = setup
+        g = setup.graph
+        self.foot_local = {
+            t: [g.feet.index(n) for n in g.nodes_of(t)] for t in setup.pyg.foot_types
+        }
+
+    def __len__(self) -> int:
+        return len(self.s.windows)
+
+    def __getitem__(self, i: int):
+        item = self.s.windows[i]
+        nodes = self.s.features.nodes(item["x"][None])
+        data = self.s.graph.to_hetero_data({t: v[0] for t, v in nodes.items()})
+        for t, idx in self.foot_local.items():
+            data[t].y = item["y"][idx].long()
+        return data
+
+
+def _adam(model: torch.nn.Module) -> torch.optim.Optimizer:
+    return torch.optim.Adam(model.parameters(), lr=1e-4, fused=True)
+
+
+def _loss(logits: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
+    return torch.nn.functional.cross_entropy(logits.reshape(-1, 2), labels.reshape(-1))
+
+
+# -- (a) end-to-end training ------------------------------------------------------------------
+def train_fast(s: Setup, steps: int, opt: torch.optim.Optimizer) -> float:
+    """Samples/s of ``steps`` training steps of the fast path."""
+    loader = iter(s.windows.loader(BATCH, shuffle=True, drop_last=True))
+    start = time.perf_counter()
+    for _ in range(steps):
+        batch = s.features(next(loader))
+        loss = _loss(s.model(batch.nodes), batch.labels.long())
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    return steps * BATCH / (time.perf_counter() - start)
+
+
+def train_pyg(s: Setup, steps: int, opt: torch.optim.Optimizer) -> float:
+    """Samples/s of ``steps`` training steps of the PyG path."""
+    from torch_geometric.loader import DataLoader
+
+    loader = iter(
+        DataLoader(PerSampleHeteroData(s), batch_size=BATCH, shuffle=True, drop_last=True)
+    )
+    start = time.perf_counter()
+    for _ in range(steps):
+        batch = next(loader)
+        out = s.pyg(batch.x_dict, batch.edge_index_dict)
+        loss = _loss(
+            torch.cat([out[t] for t in s.pyg.foot_types]),
+            torch.cat([batch[t].y for t in s.pyg.foot_types]),
+        )
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    return steps * BATCH / (time.perf_counter() - start)
+
+
+# -- (b) model only ---------------------------------------------------------------------------
+def model_only(s: Setup, steps: int) -> tuple[float, float]:
+    """Samples/s of forward + backward at batch 30: (fast, PyG)."""
+    batch = s.windows[torch.arange(BATCH)]
+    nodes = s.features(batch).nodes
+    labels = batch["y"].long()
+    pyg_batch = hetero_batch(s.graph, nodes)
+
+    def fast() -> None:
+        s.model.zero_grad(set_to_none=True)
+        _loss(s.model(nodes), labels).backward()
+
+    def pyg() -> None:
+        s.pyg.zero_grad(set_to_none=True)
+        _loss(s.pyg.predict(pyg_batch), labels).backward()
+
+    return _rate(fast, steps, BATCH), _rate(pyg, max(2, steps // 4), BATCH)
+
+
+def _rate(fn: Callable[[], None], steps: int, per_step: int) -> float:
+    fn()
+    start = time.perf_counter()
+    for _ in range(steps):
+        fn()
+    return steps * per_step / (time.perf_counter() - start)
+
+
+def gemm_floor(s: Setup, steps: int) -> float:
+    """Samples/s if a training step at batch 30 did nothing but its GEMMs (fine plan).
+
+    Runs the forward GEMM and the two backward GEMMs (input and weight gradients) of every
+    group of every layer, and the encoders' forward and weight-gradient GEMMs, on random data.
+    """
+    m, h = s.model, s.model.hidden_channels
+    shapes = [(len(g.nodes) * BATCH, (1 + len(g.slots)) * h) for g in m.plans["fine"].groups]
+    layers = [
+        [(torch.randn(r, k), torch.randn(k, h), torch.randn(r, h)) for r, k in shapes]
+        for _ in range(m.num_layers)
+    ]
+    enc = [
+        (torch.randn(BATCH * s.graph.num_nodes_of(t), c), torch.randn(c, h))
+        for t, c in m.in_channels.items()
+    ]
+
+    def step() -> None:
+        for layer in layers:
+            for u, w, dz in layer:
+                torch.mm(u, w), torch.mm(dz, w.t()), torch.mm(u.t(), dz)
+        for x, w in enc:
+            torch.mm(x.t(), torch.mm(x, w))
+
+    return _rate(step, steps, BATCH)
+
+
+# -- (c) inference ----------------------------------------------------------------------------
+def matmul_peak(n: int = 3072) -> float:
+    """GFLOP/s of one float32 ``n x n`` matmul (the machine's practical peak)."""
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    torch.matmul(a, b)
+    start = time.perf_counter()
+    torch.matmul(a, b)
+    return 2 * n**3 / (time.perf_counter() - start) / 1e9
+
+
+def inference(s: Setup, batch: int, pyg_batch: int) -> tuple[float, float]:
+    """Samples/s of no-grad inference: (fast at ``batch``, PyG at ``pyg_batch``)."""
+    x = {t: torch.randn(batch, s.graph.num_nodes_of(t), c) for t, c in s.model.in_channels.items()}
+    xp = hetero_batch(s.graph, {t: v[:pyg_batch] for t, v in x.items()})
+    with torch.inference_mode():
+        fast = _rate(lambda: s.model(x), 2, batch)
+        pyg = _rate(lambda: s.pyg.predict(xp), 1, pyg_batch)
+    return fast, pyg
+
+
+# -- (d) latency ------------------------------------------------------------------------------
+def latency(fn: Callable[[], object], iters: int) -> tuple[float, float]:
+    """(p50, p99) in ms of ``fn`` over ``iters`` calls."""
+    for _ in range(max(10, iters // 10)):
+        fn()
+    times = []
+    for _ in range(iters):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    times.sort()
+    return 1e3 * times[len(times) // 2], 1e3 * times[min(len(times) - 1, int(0.99 * len(times)))]
+
+
+def latencies(s: Setup, iters: int) -> dict[str, tuple[float, float]]:
+    """Single-sample latencies on one thread (the thread count is restored afterwards)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        g = s.graph
+        small = MIHGNN(g, s.model.in_channels, hidden_channels=25, num_layers=4).eval()
+        x1 = {t: torch.randn(1, g.num_nodes_of(t), c) for t, c in s.model.in_channels.items()}
+        xp = hetero_batch(g, x1)
+        est = StreamingEstimator(s.model, layout_from_sensor_map(s.sensor_map, g), HISTORY)
+        rows = s.store.x
+        for t in range(HISTORY):
+            est.push(rows[t])
+        counter = [HISTORY]
+
+        def stream() -> None:
+            est.step(rows[counter[0] % len(rows)])
+            counter[0] += 1
+
+        out = {}
+        with torch.inference_mode():
+            out["MI-HGNN contact (h=128, L=8), fast"] = latency(lambda: s.model(x1), iters)
+            out["MI-HGNN small (h=25, L=4), fast"] = latency(lambda: small(x1), iters)
+            out["StreamingEstimator.step (contact model)"] = latency(stream, iters)
+            out["MI-HGNN contact, PyG (HeteroData of 1)"] = latency(
+                lambda: s.pyg.predict(xp), max(50, iters // 10)
+            )
+        return out
+    finally:
+        torch.set_num_threads(threads)
+
+
+# -- report -----------------------------------------------------------------------------------
+def run(repeats: int = 5, quick: bool = False) -> dict:
+    load_start = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    s = Setup(steps=1200 if quick else 4000)
+    scale = 0.2 if quick else 1.0
+    res: dict[str, list] = {
+        k: []
+        for k in (
+            "gemm_floor",
+            "train_fast",
+            "train_pyg",
+            "model_fast",
+            "model_pyg",
+            "inf_fast",
+            "inf_pyg",
+            "peak",
+        )
+    }
+    opt_fast, opt_pyg = _adam(s.model), _adam(s.pyg)
+    train_fast(s, 3, opt_fast)
+    train_pyg(s, 2, opt_pyg)
+    big = 512 if quick else 4096
+    for _ in range(repeats):
+        res["train_fast"].append(train_fast(s, max(3, int(40 * scale)), opt_fast))
+        res["train_pyg"].append(train_pyg(s, max(2, int(12 * scale)), opt_pyg))
+        fast, pyg = model_only(s, max(4, int(40 * scale)))
+        res["model_fast"].append(fast)
+        res["model_pyg"].append(pyg)
+        res["gemm_floor"].append(gemm_floor(s, max(4, int(40 * scale))))
+        res["peak"].append(matmul_peak(1024 if quick else 3072))
+        fast, pyg = inference(s, big, big // 8)
+        res["inf_fast"].append(fast)
+        res["inf_pyg"].append(pyg)
+        res["peak"].append(matmul_peak(1024 if quick else 3072))
+    out = {k: statistics.median(v) for k, v in res.items()}
+    out["load_start"] = load_start
+    enc, layers, dec = s.model.fused_weights("coarse")
+    tensors = [w for w, _ in enc + dec] + [w for fused in layers for w, _ in fused]
+    out["weight_mb"] = sum(t.numel() * t.element_size() for t in tensors) / 2**20
+    out["peak_max"] = max(res["peak"])
+    out["flops"] = {p: s.model.flops_per_sample(p) for p in ("fine", "minimal")}
+    out["latency"] = latencies(s, 200 if quick else 2000)
+    out["batch"] = big
+    out["threads"] = torch.get_num_threads()
+    return out
+
+
+def report(r: dict, command: str) -> str:
+    gf = {p: r["inf_fast"] * f / 1e9 for p, f in r["flops"].items()}
+    lines = [
+        "# Performance",
+        "",
+        "Measured by `benchmarks/bench_models.py` (medians over repeats; fast engine and PyG",
+        "path alternate within each repeat). Paper contact configuration: Mini-Cheetah graph,",
+        "h=128, L=8, inputs 900/300/900, 2 logits per foot, float32.",
+        "",
+        f"Command: `{command}`",
+        "",
+        f"Machine: {_cpu_name()}, {os.cpu_count()} cores, "
+        f"torch {torch.__version__} ({r['threads']} threads for throughput, 1 for latency), "
+        f"load average at the end {', '.join(f'{v:.1f}' for v in os.getloadavg())}.",
+        "",
+        "| measurement | fast engine | PyG path | ratio |",
+        "|---|---|---|---|",
+        f"| (a) end-to-end training, batch 30, samples/s | {r['train_fast']:.0f} | "
+        f"{r['train_pyg']:.0f} | {r['train_fast'] / r['train_pyg']:.1f}x |",
+        f"| (b) model forward + backward, batch 30, samples/s | {r['model_fast']:.0f} | "
+        f"{r['model_pyg']:.0f} | {r['model_fast'] / r['model_pyg']:.1f}x |",
+        f"| (c) inference, batch {r['batch']} (PyG {r['batch'] // 8}), samples/s | "
+        f"{r['inf_fast']:.0f} | {r['inf_pyg']:.0f} | {r['inf_fast'] / r['inf_pyg']:.1f}x |",
+        "",
+        f"(a, b) for scale: the GEMMs of one training step alone (forward, input and weight "
+        f"gradients, batch 30) run at {r['gemm_floor']:.0f} samples/s on this machine, an upper "
+        "bound for any implementation of these multiply-adds in float32.",
+        "",
+        f"(c) achieved: {gf['fine']:.0f} GFLOP/s counting the FLOPs the engine runs "
+        f"({r['flops']['fine'] / 1e6:.1f} MFLOP per sample, gathers included), {gf['minimal']:.0f} "
+        f"GFLOP/s counting only the multiply-adds of eq. 4-5 ({r['flops']['minimal'] / 1e6:.1f} "
+        f"MFLOP); float32 matmul peak {r['peak']:.0f} GFLOP/s (median of the runs interleaved "
+        f"with (c); max {r['peak_max']:.0f}): {100 * gf['fine'] / r['peak']:.0f}% / "
+        f"{100 * gf['minimal'] / r['peak']:.0f}% of the median peak, "
+        f"{100 * gf['fine'] / r['peak_max']:.0f}% / {100 * gf['minimal'] / r['peak_max']:.0f}% of "
+        "the max.",
+        "",
+        "(d) single-sample latency, one thread:",
+        "",
+        "| model | p50 ms | p99 ms |",
+        "|---|---|---|",
+    ]
+    for name, (p50, p99) in r["latency"].items():
+        lines.append(f"| {name} | {p50:.3f} | {p99:.3f} |")
+    lat = list(r["latency"].values())
+    frac = gf["fine"] / r["peak"]
+    ratio = r["train_fast"] / r["train_pyg"]
+    lines += [
+        "",
+        "## Targets",
+        "",
+        "| target | measured | met |",
+        "|---|---|---|",
+        f"| contact model, one sample, p99 < 0.5 ms | {lat[0][1]:.3f} ms (p50 {lat[0][0]:.3f}) "
+        f"| {_yes(lat[0][1] < 0.5)} |",
+        f"| L=4, h=25 model, one sample, p99 < 0.1 ms | {lat[1][1]:.3f} ms (p50 {lat[1][0]:.3f}) "
+        f"| {_yes(lat[1][1] < 0.1)} |",
+        f"| large-batch inference >= 50% of the matmul peak | {100 * frac:.0f}% of the median "
+        f"peak, {100 * gf['fine'] / r['peak_max']:.0f}% of the max "
+        f"({100 * gf['minimal'] / r['peak']:.0f}% / {100 * gf['minimal'] / r['peak_max']:.0f}% "
+        f"counting eq. 4-5 only) | {_yes(frac >= 0.5)} |",
+        f"| end-to-end training >= 10x the PyG path | {ratio:.1f}x | {_yes(ratio >= 10)} |",
+        "",
+        f"Load average when the run started: {r['load_start']}. The machine is shared; other "
+        "processes inflate the tails (p99) most.",
+        "",
+        "Why the remaining gaps:",
+        "",
+        f"- One sample of the contact model reads every weight once: {r['weight_mb']:.1f} MB of "
+        "float32 (encoders 1.1 MB, 0.5 MB per layer), more than a core's L2 cache, so every "
+        "call streams them from L3 (about 0.2 ms at the ~25 GB/s one core gets here when the "
+        "machine is quiet), and it runs about 90 small kernels (~2 us each): about 0.4 ms in "
+        "all, which leaves little margin under 0.5 ms for the tail; the p99 follows the memory "
+        "traffic and scheduling of the other processes. The small model is bound by its ~25 "
+        "kernel launches alone.",
+        f"- Training: a step doing nothing but its GEMMs reaches {r['gemm_floor']:.0f} "
+        f"samples/s at batch 30 here, {r['gemm_floor'] / r['train_pyg']:.1f}x the PyG path's "
+        "end-to-end rate"
+        + (
+            ", so 10x is out of reach on this CPU in float32 whatever the implementation."
+            if r["gemm_floor"] < 10 * r["train_pyg"]
+            else "."
+        )
+        + " The fast path halves the layer FLOPs of one `GraphConv` per edge type (42 instead "
+        "of 82 node products per layer for the quadruped) and removes the per-sample graph "
+        "building and collation; what it spends besides the GEMMs is small-kernel and autograd "
+        "overhead at batch 30 (about 170 kernels forward, 390 backward), data preparation and "
+        "the Adam step.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _yes(ok: bool) -> str:
+    return "yes" if ok else "no"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", help="write the Markdown report here (default: print it)")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="tiny sizes (a smoke run)")
+    parser.add_argument("--threads", type=int, help="threads for (a)-(c) (default: torch's)")
+    args = parser.parse_args()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    command = "python benchmarks/bench_models.py" + (f" --out {args.out}" if args.out else "")
+    if args.repeats != 5:
+        command += f" --repeats {args.repeats}"
+    if args.threads:
+        command += f" --threads {args.threads}"
+    text = report(run(args.repeats, args.quick), command)
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as f:
+            f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,287 @@
+r"""Real-time inference: feed one raw sensor sample per control tick, get per-foot estimates.
+
+:class:`StreamingEstimator` keeps the last :math:`H` samples in a ring buffer, builds the node
+features of the current window exactly as the training pipeline does (project-wide layout: a
+node's feature vector concatenates, over its input columns in listed order, that column's
+:math:`H` steps oldest first; a constant input contributes its single value), optionally
+z-scores every column over the window, and runs the model on the batch of one.
+
+Per-window normalisation (the paper's "time-wise normalisation per dataset entry"):
+
+.. math::
+    \hat{x}_{t,c} = \frac{x_{t,c} - \mu_c}{\sigma_c}, \qquad
+    \sigma_c = \sqrt{\tfrac{1}{H-1}\textstyle\sum_t (x_{t,c} - \mu_c)^2},
+
+with a column that is constant over the window mapped to 0; constant inputs are not normalised.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping, NamedTuple
+
+import torch
+from torch import Tensor, nn
+
+from .errors import ModelError
+
+__all__ = ["StreamingEstimator", "StreamLayout", "layout_from_sensor_map"]
+
+
+class StreamLayout(NamedTuple):
+    """Which raw-sample columns feed which node inputs.
+
+    Attributes:
+        columns (dict[str, LongTensor]): node type -> ``[n_nodes, c]`` column indices into the
+            raw sample, in the node's listed input order; ``-1`` for a constant input.
+        constants (dict[str, Tensor]): node type -> ``[n_nodes, c]`` value of each constant
+            input (ignored where ``columns >= 0``).
+        num_columns (int): length ``k`` of a raw sample.
+    """
+
+    columns: dict[str, Tensor]
+    constants: dict[str, Tensor]
+    num_columns: int
+
+
+def layout_from_sensor_map(sensor_map: Any, graph: Any) -> StreamLayout:
+    """The :class:`StreamLayout` of a sensor map (a name, a YAML path or a map) bound to ``graph``.
+
+    A raw sample is then one row of ``sensor_map.bind(graph).sample(recording)``.
+    """
+    from .data.sensor_map import SensorLayout, get_sensor_map
+
+    bound = (
+        sensor_map
+        if isinstance(sensor_map, SensorLayout)
+        else get_sensor_map(sensor_map).bind(graph)
+    )
+    return StreamLayout(dict(bound.node_columns), dict(bound.node_constants), bound.num_columns)
+
+
+def _as_layout(layout: Any, num_columns: int | None) -> StreamLayout:
+    if isinstance(layout, StreamLayout):
+        return layout if num_columns is None else layout._replace(num_columns=int(num_columns))
+    if hasattr(layout, "node_columns") and hasattr(layout, "num_columns"):  # a SensorLayout
+        return StreamLayout(
+            dict(layout.node_columns),
+            dict(layout.node_constants),
+            int(layout.num_columns if num_columns is None else num_columns),
+        )
+    if not isinstance(layout, Mapping):
+        raise ModelError(
+            "StreamingEstimator: layout must map node type -> LongTensor [n_nodes, c] of raw-sample "
+            f"column indices (-1 for a constant 1), or be a SensorLayout; found {type(layout).__name__}"
+        )
+    cols = {t: torch.as_tensor(v, dtype=torch.long) for t, v in layout.items()}
+    cols = {t: v.reshape(-1, 1) if v.dim() == 1 else v for t, v in cols.items()}
+    consts = {t: torch.ones(v.shape) for t, v in cols.items()}
+    k = max((int(v.max()) + 1 for v in cols.values() if v.numel()), default=0)
+    return StreamLayout(cols, consts, int(k if num_columns is None else num_columns))
+
+
+class StreamingEstimator(nn.Module):
+    r"""Per-step contact / force estimates from a stream of raw sensor samples.
+
+    Each :meth:`step` writes one sample into a ring buffer of the last ``history`` samples (a
+    buffer of twice that length, so the window is always one contiguous slice), builds the node
+    features of the window, runs ``model`` and returns its per-foot estimate. Until ``history``
+    samples have arrived, :meth:`step` returns ``None``.
+
+    Args:
+        model (nn.Module): a graph model (``input_format = "graph"``, e.g.
+            :class:`~morphgnn.models.MIHGNN`) taking node type -> ``[B, n, F]``.
+        layout (StreamLayout or SensorLayout or Mapping[str, Tensor]): which raw-sample columns
+            feed each node (node type -> ``[n_nodes, c]``, ``-1`` for a constant 1).
+        history (int, optional): window length :math:`H` (default: ``150``).
+        normalize (str, optional): ``"window"`` to z-score each column over the window, or
+            ``None`` (default: ``"window"``).
+        task (str, optional): ``"contact"`` (softmax of 2 logits per foot, probability of
+            contact) or ``"grf"`` (the model's output per foot) (default: ``"contact"``).
+        num_columns (int, optional): length of a raw sample (default: from ``layout``).
+
+    Shapes:
+        - **input sample:** :math:`(k,)`
+        - **output:** :math:`(n_\text{feet},)` (``grf`` with several outputs per foot:
+          :math:`(n_\text{feet}, n_y)`), or ``None`` while the buffer fills
+    """
+
+    def __init__(
+        self,
+        model: nn.Module,
+        layout: Any,
+        history: int = 150,
+        normalize: str | None = "window",
+        task: str = "contact",
+        num_columns: int | None = None,
+    ) -> None:
+        super().__init__()
+        if normalize not in ("window", None, "none"):
+            raise ModelError(
+                f"StreamingEstimator: normalize must be 'window' or None, not {normalize!r}"
+            )
+        if task not in ("contact", "grf"):
+            raise ModelError(f"StreamingEstimator: task must be 'contact' or 'grf', not {task!r}")
+        if isinstance(history, bool) or int(history) != history or history < 1:
+            raise ModelError(
+                f"StreamingEstimator: history must be a positive integer, not {history!r}"
+            )
+        self.model = model
+        self.history, self.task = int(history), task
+        self.normalize = normalize == "window"
+        lay = _as_layout(layout, num_columns)
+        self.num_columns = lay.num_columns
+        self._check_layout(lay)
+        p = next(model.parameters())
+        self.types = tuple(lay.columns)
+        const_values: list[float] = []
+        index = {t: self._index(lay, t, const_values) for t in self.types}
+        for t in self.types:
+            self.register_buffer(f"_index_{self.types.index(t)}", index[t], persistent=False)
+        self.register_buffer(
+            "_constants", torch.tensor(const_values, dtype=p.dtype), persistent=False
+        )
+        self.register_buffer(
+            "_buffer",
+            torch.zeros(2 * self.history, self.num_columns, dtype=p.dtype),
+            persistent=False,
+        )
+        self.to(p.device)
+        self.reset()
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _check_layout(self, lay: StreamLayout) -> None:
+        g = getattr(self.model, "graph", None)
+        sizes = getattr(self.model, "in_channels", {})
+        problems = []
+        for t, cols in lay.columns.items():
+            if cols.dim() != 2:
+                problems.append(
+                    f"'{t}': column indices must be [n_nodes, c], found {list(cols.shape)}"
+                )
+                continue
+            if g is not None and t in g.types and cols.shape[0] != g.num_nodes_of(t):
+                problems.append(
+                    f"'{t}': {cols.shape[0]} rows but the graph has {g.num_nodes_of(t)} nodes"
+                )
+            bad = cols[(cols < -1) | (cols >= lay.num_columns)]
+            if bad.numel():
+                problems.append(
+                    f"'{t}': column {int(bad[0])} is outside a sample of {lay.num_columns}"
+                )
+            size = int(((cols[0] >= 0) * (self.history - 1) + 1).sum()) if cols.shape[0] else 0
+            if t in sizes and size != sizes[t]:
+                problems.append(
+                    f"'{t}': gives {size} features per node but the model expects {sizes[t]}"
+                )
+        missing = [t for t in sizes if t not in lay.columns]
+        if missing:
+            problems.append(f"no columns for node type(s) {', '.join(missing)}")
+        if problems:
+            raise ModelError(
+                "StreamingEstimator: layout does not fit the model: " + "; ".join(problems)
+            )
+
+    def _index(self, lay: StreamLayout, t: str, values: list[float]) -> Tensor:
+        """Gather index ``[n, F]`` into the flat (time-major) window ``[H * k]`` + constants."""
+        cols, consts = lay.columns[t], lay.constants[t]
+        steps = torch.arange(self.history)
+        parts = []
+        for j in range(cols.shape[1]):
+            c = cols[:, j]
+            if bool((c >= 0).all()):
+                parts.append(c[:, None] + steps * self.num_columns)
+            elif bool((c < 0).all()):
+                pos = []
+                for v in consts[:, j].tolist():
+                    if v not in values:
+                        values.append(v)
+                    pos.append(self.num_columns * self.history + values.index(v))
+                parts.append(torch.tensor(pos)[:, None])
+            else:
+                raise ModelError(
+                    f"StreamingEstimator: input {j} of node type '{t}' mixes columns and constants; "
+                    "nodes of one type need the same layout"
+                )
+        return torch.cat(parts, dim=1) if parts else torch.zeros(cols.shape[0], 0, dtype=torch.long)
+
+    # -- streaming ----------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget every sample (the next ``history - 1`` steps return ``None`` again)."""
+        self._buffer.zero_()
+        self._pos = 0
+        self._count = 0
+
+    @property
+    def ready(self) -> bool:
+        """Whether the window is full (so :meth:`step` returns estimates)."""
+        return self._count >= self.history
+
+    def push(self, sample: Any) -> None:
+        """Append one raw sample ``[k]`` to the window without running the model."""
+        s = torch.as_tensor(sample, dtype=self._buffer.dtype, device=self._buffer.device).reshape(
+            -1
+        )
+        if s.numel() != self.num_columns:
+            raise ModelError(
+                f"StreamingEstimator: a sample must have {self.num_columns} values, found {s.numel()}"
+            )
+        p, h = self._pos, self.history
+        self._buffer[p] = s
+        self._buffer[p + h] = s
+        self._pos = (p + 1) % h
+        self._count += 1
+
+    def window(self) -> Tensor:
+        """The current window ``[H, k]``, oldest step first (a view of the ring buffer)."""
+        return self._buffer[self._pos : self._pos + self.history]
+
+    def features(self) -> dict[str, Tensor]:
+        """Node features of the current window: node type -> ``[1, n, F]``."""
+        w = self.window()
+        if self.normalize:
+            w = _zscore(w)
+        flat = w.reshape(-1)
+        if self._constants.numel():
+            flat = torch.cat([flat, self._constants])
+        out = {}
+        for i, t in enumerate(self.types):
+            idx = self._buffers[f"_index_{i}"]
+            out[t] = flat.index_select(0, idx.reshape(-1)).view(1, idx.shape[0], idx.shape[1])
+        return out
+
+    @torch.no_grad()
+    def step(self, sample: Any) -> Tensor | None:
+        """Feed one raw sample ``[k]``; return the per-foot estimate, or ``None`` until ready."""
+        self.push(sample)
+        if not self.ready:
+            return None
+        y = self.model(self.features())[0]
+        if self.task == "contact":
+            if y.shape[-1] != 2:
+                raise ModelError(
+                    f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {y.shape[-1]}"
+                )
+            return torch.softmax(y, dim=-1)[:, 1]
+        return y[:, 0] if y.shape[-1] == 1 else y
+
+    def extra_repr(self) -> str:
+        return (
+            f"history={self.history}, columns={self.num_columns}, task={self.task!r}, "
+            f"normalize={'window' if self.normalize else None}"
+        )
+
+
+def _zscore(w: Tensor) -> Tensor:
+    """Z-score each column of ``w`` ``[H, k]`` (Bessel-corrected std; a constant column gives 0).
+
+    Works on differences to the first step: a constant column is then exactly zero, so its
+    standard deviation is exactly zero and it maps to 0.
+    """
+    h = w.shape[0]
+    if h < 2:
+        return torch.zeros_like(w)
+    d = w - w[0]
+    d -= d.mean(dim=0)
+    norm = torch.linalg.vector_norm(d, dim=0)
+    scale = torch.where(norm == 0, 0.0, (h - 1) ** 0.5 / norm)
+    return d.mul_(scale)
