@@ -342,6 +342,22 @@ def _run_job(job: dict[str, Any], out_dir: str, fmt: str) -> dict[str, Any]:
     }
 
 
+def _refuse_other_suite(out: Path, name: str) -> None:
+    """Never write one suite over another one's manifest in the same folder."""
+    info_path = out / "suite.json"
+    if not info_path.is_file():
+        return
+    try:
+        found = json.loads(info_path.read_text(encoding="utf-8")).get("suite")
+    except ValueError:
+        return
+    if found and found != name:
+        raise DataError(
+            f"{out}: the folder already holds suite '{found}'; give suite '{name}' its own "
+            f"folder (e.g. {out.parent / name})"
+        )
+
+
 def generate_suite(
     name: str | Suite,
     out: str | os.PathLike[str],
@@ -376,6 +392,7 @@ def generate_suite(
     if fmt not in ("npz", "mat"):
         raise DataError(f"format '{fmt}' is not npz or mat")
     out = Path(out)
+    _refuse_other_suite(out, suite.name)
     out.mkdir(parents=True, exist_ok=True)
     jobs = _plan_for(suite, seconds)
     say = log or (lambda line: None)

@@ -109,3 +109,14 @@ def test_cli_rejects_bad_numbers(tmp_path, capsys):
     assert main(["simulate", "a1", "--out", str(tmp_path), "--seconds", "-1"]) == 2
     assert "seconds" in capsys.readouterr().err
     assert not any(Path(tmp_path).iterdir())
+
+
+def test_a_suite_never_overwrites_another_suites_folder(tmp_path):
+    import json
+
+    from morphgnn.errors import DataError
+    from morphgnn.sim.suite import generate_suite
+
+    (tmp_path / "suite.json").write_text(json.dumps({"suite": "a1-grf-small"}))
+    with pytest.raises(DataError, match="already holds suite 'a1-grf-small'"):
+        generate_suite("mini-cheetah-contact-small", tmp_path, log=None)
