@@ -51,6 +51,8 @@ class TaskHead:
             are split by (default: ``None``, one group).
         group_sets (Mapping[str, Sequence[str]], optional): named unions of groups reported too,
             e.g. ``{"unseen_speed": ["Quebec", "Romeo", ...]}`` (default: ``None``).
+        reduction (str, optional): how the per-foot losses combine, ``"sum"`` (the paper's
+            foot-wise loss) or ``"mean"`` (default: ``"sum"``).
     """
 
     #: Registry name of the head.
@@ -71,9 +73,15 @@ class TaskHead:
         feet: Sequence[str],
         groups: Sequence[str] | None = None,
         group_sets: Mapping[str, Sequence[str]] | None = None,
+        reduction: str = "sum",
     ) -> None:
         if not feet:
             raise ModelError(f"head '{self.name}' needs at least one foot")
+        if reduction not in ("sum", "mean"):
+            raise ModelError(
+                f"{self.name} head: reduction must be 'sum' or 'mean', found {reduction!r}"
+            )
+        self.reduction = reduction
         self.feet = tuple(feet)
         self.groups = tuple(groups) if groups else ("all",)
         self.group_sets = {k: tuple(v) for k, v in (group_sets or {}).items()}

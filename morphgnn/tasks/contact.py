@@ -55,10 +55,7 @@ class ContactHead(TaskHead):
         group_sets: Mapping[str, Sequence[str]] | None = None,
         reduction: str = "sum",
     ) -> None:
-        super().__init__(feet, groups, group_sets)
-        if reduction not in ("sum", "mean"):
-            raise ModelError(f"contact head: reduction must be 'sum' or 'mean', found {reduction!r}")
-        self.reduction = reduction
+        super().__init__(feet, groups, group_sets, reduction)
 
     def _states(self, output: Tensor) -> Tensor:
         s = 2**self.num_feet

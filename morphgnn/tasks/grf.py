@@ -16,7 +16,6 @@ from typing import Mapping, Sequence
 
 from torch import Tensor
 
-from ..errors import ModelError
 from .base import TaskHead
 from .metrics import RegressionMetrics
 
@@ -53,10 +52,7 @@ class GRFHead(TaskHead):
         group_sets: Mapping[str, Sequence[str]] | None = None,
         reduction: str = "sum",
     ) -> None:
-        super().__init__(feet, groups, group_sets)
-        if reduction not in ("sum", "mean"):
-            raise ModelError(f"grf head: reduction must be 'sum' or 'mean', found {reduction!r}")
-        self.reduction = reduction
+        super().__init__(feet, groups, group_sets, reduction)
 
     def _values(self, output: Tensor) -> Tensor:
         return self.per_foot(output)[..., 0]
