@@ -6,6 +6,8 @@ writes, as Markdown (``report.md``) and CSV:
 
 - ``contact.csv``: per variant, state accuracy, mean F1 and per-foot F1 (mean +- std over seeds)
   and the parameter count (the paper's Fig. 4a and Table I);
+- ``contact_groups.csv``: per variant, state accuracy and mean F1 per test group (mean +- std
+  over seeds);
 - ``grf.csv``: RMSE per test group and variant (Table III);
 - ``ablation.csv``: MI-HGNN layers x hidden size, parameters, state accuracy (Table II);
 - ``sample_efficiency.csv``: mean F1 against the fraction of the training set (Fig. 4b);
@@ -13,6 +15,10 @@ writes, as Markdown (``report.md``) and CSV:
 and the figures (PNG, matplotlib's Agg backend): ``sample_efficiency.png``, ``per_leg_f1.png``
 and ``grf_trace.png`` (predicted vs ground-truth z-GRF on a stretch of a test recording, from the
 runs' ``predictions/test.npz``, written by ``morphgnn predict``).
+
+The contact and GRF tables also hold the trivial predictor (majority class per foot for contact,
+mean force per foot for GRF, fitted on the training split), read from the ``trivial`` entry of
+the runs' ``test_metrics.json``: one row (or GRF column) per dataset.
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ _GROUP_LABELS = {
     "unseen_terrain": "Unseen Terrain", "unseen_all": "Unseen All",
     "unseen_total": "Unseen Total",
 }
+_TRIVIAL = {"contact": "majority per foot", "grf": "mean per foot"}
 
 
 # -- formatting -----------------------------------------------------------------------------------
@@ -327,6 +334,45 @@ def _pm(values: Sequence[float], digits: int = 3) -> str:
     return f"{mean:.{digits}f} +- {std:.{digits}f}" if len(values) > 1 else f"{mean:.{digits}f}"
 
 
+def _pm_same(values: Sequence[float], digits: int = 3) -> str:
+    """:func:`_pm`, with one value where all runs agree (the trivial predictor of one dataset)."""
+    return _pm(values[:1] if len(set(values)) == 1 else values, digits)
+
+
+def _trivial_variants(variants: Sequence[Variant], task: str) -> list[Variant]:
+    """The trivial predictor's test metrics of the runs of ``variants``, one variant per dataset.
+
+    Each run's ``test`` is the ``trivial`` entry of its ``test_metrics.json`` (``overall`` and
+    ``groups``, like the network's); runs without one are left out.
+    """
+    by_data: dict[str, Variant] = {}
+    for v in variants:
+        for r in v.runs:
+            triv = r.test.get("trivial") or {}
+            if triv.get("overall"):
+                name = str(r.config.get("dataset"))
+                by_data.setdefault(name, Variant(("trivial", name))).runs.append(
+                    RunRecord(r.path, r.config, triv, r.summary))
+    for name, t in by_data.items():
+        t.label = f"trivial ({_TRIVIAL[task]}" + (f", {name})" if len(by_data) > 1 else ")")
+    return list(by_data.values())
+
+
+def _group_names(variants: Sequence[Variant]) -> list[str]:
+    """The test groups of ``variants`` (group sets if recorded, ``unseen_total`` last)."""
+    groups: list[str] = []
+    for v in variants:
+        sets = (_ordered_sets(v.runs[0].test.get("group_sets") or {})
+                or list(v.runs[0].test.get("groups") or {}))
+        groups += [g for g in sets if g not in groups]
+    return groups
+
+
+def _group_getter(group: str, key: str):
+    return lambda t: (t.get("overall") if group == "overall" else
+                      (t.get("groups") or {}).get(group, {})).get(key)
+
+
 def _params(v: Variant) -> int | None:
     t = v.runs[0].test
     return t.get("num_parameters_published") or t.get("num_parameters")
@@ -353,6 +399,14 @@ def _contact_table(variants: Sequence[Variant], out: Path, md: list[str]) -> Non
         rows.append([v.label, _params(v), len(v.runs), _pm(acc), _pm(f1), *[_pm(x) for x in legs]])
         csv_rows.append([v.label, _params(v), len(v.runs), *_stats(acc), *_stats(f1),
                          *[s for x in legs for s in _stats(x)]])
+    for triv in _trivial_variants(variants, "contact"):
+        acc = triv.values(lambda t: t["overall"].get("state_acc"))
+        f1 = triv.values(lambda t: t["overall"].get("f1_mean"))
+        legs = [triv.values(lambda t, f=f: t["overall"].get(f"f1/{f}")) for f in feet]
+        rows.append([triv.label, "-", "-", _pm_same(acc), _pm_same(f1),
+                     *[_pm_same(x) for x in legs]])
+        csv_rows.append([triv.label, None, None, *_stats(acc), *_stats(f1),
+                         *[s for x in legs for s in _stats(x)]])
     md += ["## Contact detection (test set)", "",
            markdown_table(["model", "parameters", "seeds", "state accuracy", "mean F1",
                            *[f"F1 {f}" for f in feet]], rows), ""]
@@ -361,26 +415,45 @@ def _contact_table(variants: Sequence[Variant], out: Path, md: list[str]) -> Non
                 "f1_mean_std", *[f"f1_{f}_{s}" for f in feet for s in ("mean", "std")]], csv_rows)
 
 
-def _grf_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
-    groups: list[str] = []
-    for v in variants:
-        sets = (_ordered_sets(v.runs[0].test.get("group_sets") or {})
-                or list(v.runs[0].test.get("groups") or {}))
-        groups += [g for g in sets if g not in groups]
+def _contact_group_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    groups = _group_names(variants)
+    if not groups:
+        return
     groups.append("overall")
+    trivials = _trivial_variants(variants, "contact")
+    keys = (("state_acc", "State accuracy"), ("f1_mean", "Mean F1"))
+    md += ["## Contact detection per test group (test set)", ""]
+    for key, title in keys:
+        rows = [[v.label, len(v.runs), *[_pm(v.values(_group_getter(g, key))) for g in groups]]
+                for v in variants]
+        rows += [[t.label, "-", *[_pm_same(t.values(_group_getter(g, key))) for g in groups]]
+                 for t in trivials]
+        md += [f"{title}:", "", markdown_table(
+            ["model", "seeds", *[_GROUP_LABELS.get(g, g) for g in groups]], rows), ""]
+    _write_csv(out / "contact_groups.csv",
+               ["model", "seeds", *[f"{key}_{g}_{s}" for key, _ in keys for g in groups
+                                    for s in ("mean", "std")]],
+               [[v.label, seeds, *[s for key, _ in keys for g in groups
+                                   for s in _stats(v.values(_group_getter(g, key)))]]
+                for v, seeds in [*[(v, len(v.runs)) for v in variants],
+                                 *[(t, None) for t in trivials]]])
+
+
+def _grf_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    groups = _group_names(variants) + ["overall"]
+    trivials = _trivial_variants(variants, "grf")
 
     def getter(g):
-        return lambda t: (t.get("overall") if g == "overall" else
-                          (t.get("groups") or {}).get(g, {})).get("rmse")
+        return _group_getter(g, "rmse")
 
-    rows = [[_GROUP_LABELS.get(g, g), *[_pm(v.values(getter(g))) for v in variants]]
-            for g in groups]
+    rows = [[_GROUP_LABELS.get(g, g), *[_pm(v.values(getter(g))) for v in variants],
+             *[_pm_same(t.values(getter(g))) for t in trivials]] for g in groups]
     md += ["## Ground reaction force estimation, RMSE in N (test set)", "",
-           markdown_table(["test group", *[f"{v.label} ({len(v.runs)} runs)" for v in variants]],
-                          rows), ""]
-    _write_csv(out / "grf.csv", ["group", *[f"{v.label} {s}" for v in variants
+           markdown_table(["test group", *[f"{v.label} ({len(v.runs)} runs)" for v in variants],
+                           *[t.label for t in trivials]], rows), ""]
+    _write_csv(out / "grf.csv", ["group", *[f"{v.label} {s}" for v in [*variants, *trivials]
                                             for s in ("mean", "std")]],
-               [[g, *[s for v in variants for s in _stats(v.values(getter(g)))]]
+               [[g, *[s for v in [*variants, *trivials] for s in _stats(v.values(getter(g)))]]
                 for g in groups])
 
 
@@ -487,6 +560,7 @@ def report(runs: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
     full_contact = [v for v in contact if v.config["data"].get("train_fraction") is None]
     if full_contact:
         _contact_table(full_contact, out, md)
+        _contact_group_table(full_contact, out, md)
         _ablation_table(contact, out, md)
         made += _per_leg(full_contact, out, plt)
     made += _sample_efficiency(contact, out, md, plt)

@@ -114,3 +114,80 @@ def test_metrics_markdown_orders_groups_and_adds_the_trivial_row():
     lines = text.splitlines()
     assert lines[2].startswith("| Unseen Friction") and "Unseen Total" in lines[5]
     assert "trivial (mean per foot)" in lines[-1] and "30.0000" in lines[-1]
+
+
+def _contact_groups(acc: float, f1: float, gait: float, path: float) -> dict:
+    """Contact metrics with two test groups and the trivial predictor's entry."""
+    result = _contact(acc, f1)
+    result["groups"] = {
+        "unseen_gait": {"samples": 50, "state_acc": gait, "f1_mean": gait + 0.05},
+        "unseen_path": {"samples": 50, "state_acc": path, "f1_mean": path + 0.01},
+    }
+    result["group_sets"] = {"unseen_gait": ["pronk"], "unseen_path": ["circle"]}
+    trivial = _contact(0.361, 0.742)
+    trivial["groups"] = {"unseen_gait": {"state_acc": 0.634, "f1_mean": 0.776},
+                         "unseen_path": {"state_acc": 0.089, "f1_mean": 0.706}}
+    result["trivial"] = {"overall": trivial["overall"], "groups": trivial["groups"]}
+    return result
+
+
+def test_report_adds_the_trivial_predictor_and_contact_metrics_per_group(tmp_path: Path):
+    runs = tmp_path / "runs"
+    mihgnn = {"model": {"name": "mihgnn"}, "head": {"name": "contact"}}
+    for seed, (gait, path) in enumerate([(0.85, 0.97), (0.87, 0.95)]):
+        _run(runs, f"mihgnn__seed={seed}", {**mihgnn, "seed": seed},
+             _contact_groups(0.9, 0.95, gait, path))
+    a1 = {"robot": "a1", "dataset": "a1_grf", "head": {"name": "grf"}}
+    for seed in (0, 1):
+        grf = _grf(9.0 + seed)
+        grf["trivial"] = {"overall": {"samples": 40, "rmse": 37.5},
+                          "groups": {g: {"rmse": 30.0 + i} for i, g in enumerate(grf["groups"])}}
+        _run(runs, f"a1/mihgnn__seed={seed}", {**a1, "seed": seed, "model": {"name": "mihgnn"}},
+             grf)
+    report(runs, out=tmp_path / "out", echo=lambda *_: None)
+    out = tmp_path / "out"
+    text = (out / "report.md").read_text()
+
+    rows = {r["model"]: r for r in csv.DictReader(open(out / "contact.csv"))}
+    triv = rows["trivial (majority per foot)"]
+    assert float(triv["state_acc_mean"]) == pytest.approx(0.361)
+    assert float(triv["f1_mean_mean"]) == pytest.approx(0.742)
+    assert float(triv["f1_FR_foot_mean"]) == pytest.approx(0.742)
+    assert triv["parameters"] == "" and triv["seeds"] == ""
+    assert "| trivial (majority per foot) | - | - | 0.361 | 0.742 |" in text
+
+    groups = {r["model"]: r for r in csv.DictReader(open(out / "contact_groups.csv"))}
+    m = groups["mihgnn"]
+    assert m["seeds"] == "2"
+    assert float(m["state_acc_unseen_gait_mean"]) == pytest.approx(0.86)
+    assert float(m["state_acc_unseen_gait_std"]) == pytest.approx(np.std([0.85, 0.87], ddof=1))
+    assert float(m["f1_mean_unseen_path_mean"]) == pytest.approx(0.97)
+    assert float(m["state_acc_overall_mean"]) == pytest.approx(0.9)
+    t = groups["trivial (majority per foot)"]
+    assert float(t["state_acc_unseen_path_mean"]) == pytest.approx(0.089)
+    assert float(t["f1_mean_unseen_gait_mean"]) == pytest.approx(0.776)
+    assert "## Contact detection per test group" in text
+    assert "| mihgnn | 2 | 0.860 +- 0.014 | 0.960 +- 0.014 | 0.900 +- 0.000 |" in text
+    assert "| trivial (majority per foot) | - | 0.634 | 0.089 | 0.361 |" in text
+
+    grf = {r["group"]: r for r in csv.DictReader(open(out / "grf.csv"))}
+    assert float(grf["overall"]["trivial (mean per foot) mean"]) == pytest.approx(37.5)
+    assert float(grf["unseen_speed"]["trivial (mean per foot) mean"]) == pytest.approx(31.0)
+    assert "trivial (mean per foot) |" in text and "| 37.500 |" in text
+
+
+def test_report_labels_the_trivial_predictor_of_each_dataset(tmp_path: Path):
+    runs = tmp_path / "runs"
+    for name, dataset, acc in (("sim", "mini_cheetah_contact_small", 0.4),
+                               ("real", "mini_cheetah_contact", 0.5)):
+        result = _contact(0.9, 0.95)
+        result["trivial"] = {"overall": _contact(acc, 0.7)["overall"], "groups": {}}
+        _run(runs, name, {"dataset": dataset, "model": {"name": "mihgnn"},
+                          "head": {"name": "contact"}}, result)
+    report(runs, out=tmp_path / "out", echo=lambda *_: None)
+    rows = {r["model"]: r for r in csv.DictReader(open(tmp_path / "out" / "contact.csv"))}
+    assert float(rows["trivial (majority per foot, mini_cheetah_contact)"]["state_acc_mean"]) \
+        == pytest.approx(0.5)
+    assert float(rows["trivial (majority per foot, mini_cheetah_contact_small)"][
+        "state_acc_mean"]) == pytest.approx(0.4)
+    assert not (tmp_path / "out" / "contact_groups.csv").exists()  # no test groups recorded
