@@ -212,6 +212,24 @@ def build_plans(graph: MorphologyGraph, foot_types: Sequence[str]) -> dict[str, 
     }
 
 
+def _encode_single(feats: list[Tensor], enc: list) -> Tensor:
+    """Encoders of one sample: ``[N, h]`` node embeddings, node types stacked in order."""
+    xs = [torch.addmm(b, f[0], w) for f, (w, b) in zip(feats, enc)]
+    return (torch.cat(xs) if len(xs) > 1 else xs[0]).relu_()
+
+
+def _decode_single(feet: Tensor, dec: list, foot_sizes: Sequence[int],
+                   feet_index: Tensor | None) -> Tensor:
+    """Decoders of one sample's foot embeddings: ``[1, n_feet, n_y]`` in ``graph.feet`` order."""
+    if len(dec) == 1:
+        y = torch.addmm(dec[0][1], feet, dec[0][0])
+    else:
+        parts = feet.split(list(foot_sizes))
+        y = torch.cat([torch.addmm(b, f, w) for f, (w, b) in zip(parts, dec)])
+    y = y if feet_index is None else y.index_select(0, feet_index)
+    return y.unsqueeze(0)
+
+
 def run_dense_single(
     feats: list[Tensor],
     weights: tuple[list, list, list],
@@ -222,19 +240,12 @@ def run_dense_single(
 ) -> Tensor:
     """:func:`run_single` with the :class:`DensePlan` (layers hold ``(W_all, B_nodes)`` pairs)."""
     enc, layers, dec = weights
-    xs = [torch.addmm(b, f[0], w) for f, (w, b) in zip(feats, enc)]
-    x = (torch.cat(xs) if len(xs) > 1 else xs[0]).relu_()
+    x = _encode_single(feats, enc)
     mix = buf["_dense_mix"]
     for w, b in layers:
         x = torch.addmm(b, mix, torch.mm(x, w).view(-1, x.shape[1])).relu_()
     feet = x.narrow(0, *plan.foot)
-    if len(dec) == 1:
-        y = torch.addmm(dec[0][1], feet, dec[0][0])
-    else:
-        parts = feet.split(list(foot_sizes))
-        y = torch.cat([torch.addmm(b, f, w) for f, (w, b) in zip(parts, dec)])
-    y = y if feet_index is None else y.index_select(0, feet_index)
-    return y.unsqueeze(0)
+    return _decode_single(feet, dec, foot_sizes, feet_index)
 
 
 # -- kernels ----------------------------------------------------------------------------------
@@ -323,8 +334,7 @@ def run_single(
 ) -> Tensor:
     """:func:`run_batch` for a batch of one, on 2-D tensors (fewer and cheaper kernels)."""
     enc, layers, dec = weights
-    xs = [torch.addmm(b, f[0], w) for f, (w, b) in zip(feats, enc)]
-    x = (torch.cat(xs) if len(xs) > 1 else xs[0]).relu_()
+    x = _encode_single(feats, enc)
     for layer, fused in enumerate(layers):
         u = torch.mm(buf[plan.stack_first if layer == 0 else plan.stack], x)
         outs = [
@@ -334,10 +344,4 @@ def run_single(
         x = (torch.cat(outs) if len(outs) > 1 else outs[0]).relu_()
     rows = plan.foot_enc if not layers else plan.foot
     feet = x.narrow(0, *rows) if isinstance(rows, tuple) else x.index_select(0, buf[rows])
-    if len(dec) == 1:
-        y = torch.addmm(dec[0][1], feet, dec[0][0])
-    else:
-        parts = feet.split(list(foot_sizes))
-        y = torch.cat([torch.addmm(b, f, w) for f, (w, b) in zip(parts, dec)])
-    y = y if feet_index is None else y.index_select(0, feet_index)
-    return y.unsqueeze(0)
+    return _decode_single(feet, dec, foot_sizes, feet_index)

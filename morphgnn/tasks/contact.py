@@ -12,7 +12,7 @@ the cross entropy over states, and their per-foot predictions are the decoded ar
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import torch
 import torch.nn.functional as F
@@ -47,15 +47,6 @@ class ContactHead(TaskHead):
     formats = ("per_foot", "state")
     metric_keys = ("state_acc", "f1_mean")
     higher_is_better = True
-
-    def __init__(
-        self,
-        feet: Sequence[str],
-        groups: Sequence[str] | None = None,
-        group_sets: Mapping[str, Sequence[str]] | None = None,
-        reduction: str = "sum",
-    ) -> None:
-        super().__init__(feet, groups, group_sets, reduction)
 
     def _states(self, output: Tensor) -> Tensor:
         s = 2**self.num_feet

@@ -12,7 +12,7 @@ per test group.
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Mapping
 
 from torch import Tensor
 
@@ -44,15 +44,6 @@ class GRFHead(TaskHead):
     formats = ("per_foot",)
     metric_keys = ("rmse",)
     higher_is_better = False
-
-    def __init__(
-        self,
-        feet: Sequence[str],
-        groups: Sequence[str] | None = None,
-        group_sets: Mapping[str, Sequence[str]] | None = None,
-        reduction: str = "sum",
-    ) -> None:
-        super().__init__(feet, groups, group_sets, reduction)
 
     def _values(self, output: Tensor) -> Tensor:
         return self.per_foot(output)[..., 0]
