@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from .errors import MorphGNNError
+from .train.rundir import flatten_keys
 
 __all__ = ["report", "collect_runs", "metrics_markdown", "flat_markdown", "markdown_table",
            "plot_run", "RunRecord", "Variant"]
@@ -230,7 +231,7 @@ class RunRecord:
     summary: dict[str, Any]
 
     def flat(self) -> dict[str, Any]:
-        return _flatten(self.config)
+        return flatten_keys(self.config)
 
 
 @dataclass
@@ -254,14 +255,6 @@ class Variant:
         return out
 
 
-def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        if isinstance(v, Mapping) and v:
-            out.update(_flatten(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 def _ignored(key: str) -> bool:

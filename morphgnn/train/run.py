@@ -28,7 +28,7 @@ from .build import Components, build
 from .build import num_parameters as _num_parameters
 from .build import published_parameters as _published_parameters
 from .recipe import Recipe
-from .rundir import ENV_RUN_DIR, RunDir, process_rank
+from .rundir import ENV_RUN_DIR, RunDir, flatten_keys, process_rank
 
 __all__ = ["Components", "RunResult", "build", "fit", "evaluate", "predict", "find_run_for"]
 
@@ -57,14 +57,6 @@ def find_run_for(recipe: Recipe) -> RunDir | None:
         return None
 
 
-def _flatten(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, Mapping) and v:
-            out.update(_flatten(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
 
 
 def _check_same(run: RunDir, recipe: Recipe, keys: tuple[str, ...], allowed: tuple[str, ...],
@@ -75,7 +67,7 @@ def _check_same(run: RunDir, recipe: Recipe, keys: tuple[str, ...], allowed: tup
     if not run.config.is_file():
         return
     saved = OmegaConf.to_container(OmegaConf.load(run.config), resolve=False)
-    a, b = _flatten(saved), _flatten(recipe.config)
+    a, b = flatten_keys(saved), flatten_keys(recipe.config)
     diff = []
     for key in sorted(set(a) | set(b)):
         if keys and not any(key == k or key.startswith(k + ".") for k in keys):
