@@ -9,7 +9,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 import yaml
 
@@ -243,5 +243,3 @@ def load_robot(
     description = load_description(spec.description, args, search_paths)
     return Robot(spec=spec, description=description, topology=analyse(description, spec))
 
-
-RobotFactory = Callable[[], RobotSpec]

@@ -107,6 +107,22 @@ class _Accumulator:
     def _dtype(self, name: str) -> torch.dtype:
         return torch.int64
 
+    def _batch(self, pred: Tensor, target: Tensor, group: Tensor | None, dtype: torch.dtype,
+               what: str, found: str) -> tuple[Tensor, Tensor, Tensor]:
+        """``pred`` and ``target`` on the CPU as ``dtype``, checked to be ``[B, n_feet]``, and the
+        ``[groups, B]`` one-hot of the samples' groups."""
+        pred = pred.detach().to(dtype).cpu()
+        target = target.detach().to(dtype).cpu()
+        if pred.shape != target.shape or pred.dim() != 2 or pred.shape[1] != len(self.feet):
+            raise DataError(
+                f"{what} metrics: predictions {tuple(pred.shape)} and {found} "
+                f"{tuple(target.shape)} must both be [B, {len(self.feet)}]"
+            )
+        g = _group_ids(group if group is None else torch.as_tensor(group).cpu(), pred.shape[0],
+                       len(self.groups), "cpu")
+        onehot = torch.nn.functional.one_hot(g, len(self.groups)).T.to(dtype)  # [G, B]
+        return pred, target, onehot
+
     def state_dict(self) -> dict[str, Tensor]:
         """The counts, by name."""
         return {name: getattr(self, name).clone() for name in self._fields}
@@ -198,16 +214,7 @@ class ContactMetrics(_Accumulator):
         ``state_correct`` ([B] bool) overrides "every foot right" for models that predict the
         joint state directly (it is the same unless predictions are not per-foot decodable).
         """
-        pred = pred.detach().long().cpu()
-        target = target.detach().long().cpu()
-        if pred.shape != target.shape or pred.dim() != 2 or pred.shape[1] != len(self.feet):
-            raise DataError(
-                f"contact metrics: predictions {tuple(pred.shape)} and labels "
-                f"{tuple(target.shape)} must both be [B, {len(self.feet)}]"
-            )
-        g = _group_ids(group if group is None else torch.as_tensor(group).cpu(), pred.shape[0],
-                       len(self.groups), "cpu")
-        onehot = torch.nn.functional.one_hot(g, len(self.groups)).T.long()  # [G, B]
+        pred, target, onehot = self._batch(pred, target, group, torch.long, "contact", "labels")
         self.tp += onehot @ (pred & target)
         self.fp += onehot @ (pred & (1 - target))
         self.fn += onehot @ ((1 - pred) & target)
@@ -258,16 +265,8 @@ class RegressionMetrics(_Accumulator):
 
     def update(self, pred: Tensor, target: Tensor, group: Tensor | None = None) -> None:
         """Add a batch of predictions and targets."""
-        pred = pred.detach().double().cpu()
-        target = target.detach().double().cpu()
-        if pred.shape != target.shape or pred.dim() != 2 or pred.shape[1] != len(self.feet):
-            raise DataError(
-                f"regression metrics: predictions {tuple(pred.shape)} and targets "
-                f"{tuple(target.shape)} must both be [B, {len(self.feet)}]"
-            )
-        g = _group_ids(group if group is None else torch.as_tensor(group).cpu(), pred.shape[0],
-                       len(self.groups), "cpu")
-        onehot = torch.nn.functional.one_hot(g, len(self.groups)).T.double()  # [G, B]
+        pred, target, onehot = self._batch(pred, target, group, torch.float64, "regression",
+                                           "targets")
         err = pred - target
         self.sse += onehot @ err.square()
         self.sae += onehot @ err.abs()
