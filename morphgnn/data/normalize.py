@@ -46,14 +46,16 @@ def window_zscore(x: torch.Tensor, dim: int = -2) -> torch.Tensor:
     Shapes:
         - **x:** :math:`(*, H, C)` -> :math:`(*, H, C)`
     """
-    if x.shape[dim] < 2:
+    n = x.shape[dim]
+    if n < 2:
         return torch.zeros_like(x)
-    # two-pass variance: as accurate as torch.std, and much faster over a non-last axis
-    d = x - x.mean(dim=dim, keepdim=True)
-    var = (d * d).sum(dim=dim, keepdim=True) / (x.shape[dim] - 1)
-    low, high = torch.aminmax(x, dim=dim, keepdim=True)
-    constant = low == high
-    return torch.where(constant, 0.0, d / torch.where(constant, 1.0, var.sqrt()))
+    # differences to the first step: a constant slice is exactly zero, so its sum of squares is
+    # exactly zero and it maps to 0 (no separate min / max pass); then a two-pass variance
+    d = x - x.narrow(dim, 0, 1)
+    d -= d.mean(dim=dim, keepdim=True)
+    ss = (d * d).sum(dim=dim, keepdim=True)
+    scale = torch.where(ss > 0, ss.rsqrt() * (n - 1) ** 0.5, 0.0)
+    return d.mul_(scale)
 
 
 class Normalizer(nn.Module):
