@@ -17,6 +17,10 @@ group per type with every incoming edge type as a slot: fewer, larger kernels fo
 A third plan, :class:`DensePlan`, runs a single sample of a small network in two matmuls per
 layer. The gathers of all groups run as one batched matmul by their stacked matrices (with
 gradients) or as one ``embedding_bag`` per group (without).
+
+Only the decoded feet are outputs, so layer :math:`l` of :math:`L` needs only the nodes within
+:math:`L - l` hops of a foot (:func:`receptive_fields`): every plan computes those alone, which
+for a quadruped with 8 layers skips a fifth of the layer products without changing a result.
 """
 
 from __future__ import annotations
@@ -32,8 +36,11 @@ from ..graph.morphology import MorphologyGraph
 
 __all__ = [
     "Group",
+    "LayerPlan",
     "Plan",
+    "DenseLayer",
     "DensePlan",
+    "receptive_fields",
     "build_plans",
     "run_batch",
     "run_single",
@@ -62,11 +69,87 @@ class Group:
     incoming: tuple[EdgeType, ...]
 
 
-class Plan:
+@dataclass(frozen=True)
+class LayerPlan:
+    """What one message-passing layer computes: the groups of the nodes it needs.
+
+    Attributes:
+        groups (tuple[Group, ...]): the partition's groups restricted to the layer's nodes.
+        sizes (tuple[int, ...]): nodes per group.
+        rows (tuple[int, ...]): gather rows per group, ``n (1 + S)``.
+        inputs (int): nodes of the layer's input (the previous layer's output layout).
+        gather (tuple[str, ...]): buffer name of each group's ``[rows, inputs]`` gather.
+        stack (str): buffer name of all groups' gathers stacked.
+    """
+
+    groups: tuple[Group, ...]
+    sizes: tuple[int, ...]
+    rows: tuple[int, ...]
+    inputs: int
+    gather: tuple[str, ...]
+    stack: str
+
+
+def receptive_fields(
+    graph: MorphologyGraph,
+    adjacency: Mapping[EdgeType, Tensor],
+    foot_types: Sequence[str],
+    num_layers: int,
+) -> list[set[tuple[str, int]]]:
+    """``out[l]``: the ``(type, index)`` nodes whose embedding after layer ``l`` reaches a foot.
+
+    ``out[num_layers]`` is the feet; ``out[l - 1]`` adds the neighbours of ``out[l]``. A layer
+    only needs to compute its own set: the others cannot influence the decoded feet.
+    """
+    need = [set() for _ in range(num_layers + 1)]
+    need[num_layers] = {(t, i) for t in foot_types for i in range(graph.num_nodes_of(t))}
+    for layer in range(num_layers, 0, -1):
+        cur = set(need[layer])
+        for et, a in adjacency.items():
+            for t, i in need[layer]:
+                if t == et[2]:
+                    cur.update((et[0], j) for j in a[i].nonzero().flatten().tolist())
+        need[layer - 1] = cur
+    return need
+
+
+class _Constants:
+    """Named constant tensors of a plan, each stored once (equal tensors share a name)."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.tensors: dict[str, Tensor] = {}
+        self._seen: dict[tuple, str] = {}
+
+    def _add(self, what: str, t: Tensor) -> str:
+        key = (what, t.dtype, tuple(t.shape), t.numpy().tobytes())
+        name = self._seen.get(key)
+        if name is None:
+            name = self._seen[key] = f"_{self.name}_{what}_{len(self.tensors)}"
+            self.tensors[name] = t
+        return name
+
+    def _rows(self, rows: list[int], size: int) -> tuple[int, int] | str | None:
+        """Rows of a ``size``-row layout: ``None`` for all of them in order, ``(start, length)``
+        if consecutive, else the name of an index tensor."""
+        if rows == list(range(size)):
+            return None
+        if rows == list(range(rows[0], rows[0] + len(rows))):
+            return (rows[0], len(rows))
+        return self._add("rows", torch.tensor(rows, dtype=torch.long))
+
+
+def _encoder_order(graph: MorphologyGraph) -> list[tuple[str, int]]:
+    return [(t, i) for t in graph.types for i in range(graph.num_nodes_of(t))]
+
+
+class Plan(_Constants):
     r"""The constant tensors to run one partition of a graph's nodes into groups.
 
-    Nodes are laid out group after group (the *internal* order); the encoders' output is laid out
-    type after type (the *encoder* order), which the first layer's gathers read.
+    The encoders' output is laid out type after type (the *encoder* order); every layer lays its
+    output out group after group, and computes only the nodes of its receptive field
+    (:func:`receptive_fields`): the last layers of a deep network skip the nodes far from the
+    feet. Each layer's gathers read the previous layer's layout.
 
     Args:
         graph (MorphologyGraph): the graph.
@@ -74,6 +157,7 @@ class Plan:
         groups (Sequence[Group]): the groups, covering every node once.
         adjacency (Mapping[EdgeType, Tensor]): ``[n_dst, n_src]`` neighbour counts per edge type.
         foot_types (Sequence[str]): the foot node types, in decoder order.
+        num_layers (int): message-passing layers.
     """
 
     def __init__(
@@ -83,48 +167,54 @@ class Plan:
         groups: Sequence[Group],
         adjacency: Mapping[EdgeType, Tensor],
         foot_types: Sequence[str],
+        num_layers: int,
     ) -> None:
-        self.name, self.groups = name, tuple(groups)
-        enc = {(t, i): 0 for t in graph.types for i in range(graph.num_nodes_of(t))}
-        enc = {key: p for p, key in enumerate(enc)}
-        internal = {(g.node_type, i): 0 for g in self.groups for i in g.nodes}
-        internal = {key: p for p, key in enumerate(internal)}
-        self.same_order = list(internal) == list(enc)
-        self.sizes = tuple(len(g.nodes) for g in self.groups)
-        self.rows = tuple(len(g.nodes) * (1 + len(g.slots)) for g in self.groups)
-        self.tensors: dict[str, Tensor] = {}
-        rest = [_gather(graph, g, adjacency, internal) for g in self.groups]
-        first = (
-            rest if self.same_order else [_gather(graph, g, adjacency, enc) for g in self.groups]
+        super().__init__(name)
+        self.groups = tuple(groups)
+        need = receptive_fields(graph, adjacency, foot_types, num_layers)
+        pos = {key: p for p, key in enumerate(_encoder_order(graph))}
+        layers = []
+        for layer in range(1, num_layers + 1):
+            kept = [(g, tuple(i for i in g.nodes if (g.node_type, i) in need[layer]))
+                    for g in self.groups]
+            grps = tuple(Group(g.node_type, n, g.slots, g.incoming) for g, n in kept if n)
+            mats = [_gather(g, adjacency, pos) for g in grps]
+            layers.append(
+                LayerPlan(
+                    groups=grps,
+                    sizes=tuple(len(g.nodes) for g in grps),
+                    rows=tuple(m.shape[0] for m in mats),
+                    inputs=len(pos),
+                    gather=tuple(self._add("gather", m) for m in mats),
+                    stack=self._add("stack", torch.cat(mats)),
+                )
+            )
+            pos = {(g.node_type, i): p for p, (g, i) in
+                   enumerate((g, i) for g in grps for i in g.nodes)}
+        self.layers = tuple(layers)
+        self.foot = self._rows(
+            [pos[(t, i)] for t in foot_types for i in range(graph.num_nodes_of(t))], len(pos)
         )
-        self.gather = self._add("gather", rest)
-        self.gather_first = self.gather if self.same_order else self._add("first", first)
-        self.stack = self._add("stack", [torch.cat(rest)])[0]
-        self.stack_first = (
-            self.stack if self.same_order else self._add("stackfirst", [torch.cat(first)])[0]
-        )
-        feet = [(t, i) for t in foot_types for i in range(graph.num_nodes_of(t))]
-        self.foot = self._rows("foot", [internal[k] for k in feet])
-        self.foot_enc = self._rows("footenc", [enc[k] for k in feet])
-
-    def _add(self, what: str, tensors: list[Tensor]) -> tuple[str, ...]:
-        names = tuple(f"_{self.name}_{what}_{k}" for k in range(len(tensors)))
-        self.tensors.update(zip(names, tensors))
-        return names
-
-    def _rows(self, what: str, rows: list[int]) -> tuple[int, int] | str:
-        """``(start, length)`` if ``rows`` are consecutive, else the name of an index tensor."""
-        if rows == list(range(rows[0], rows[0] + len(rows))):
-            return (rows[0], len(rows))
-        return self._add(what, [torch.tensor(rows, dtype=torch.long)])[0]
 
     def num_rows(self) -> int:
-        """Rows of all gathers together (``sum_k n_k (1 + S_k)``): GEMM rows per sample-layer."""
-        return sum(self.rows)
+        """Gather rows of a layer at every node (``sum_k n_k (1 + S_k)``): GEMM rows per sample."""
+        return sum(len(g.nodes) * (1 + len(g.slots)) for g in self.groups)
+
+    def flops(self, hidden: int, gathers: bool = True) -> int:
+        """FLOPs of the layers on one sample (the gather matmuls only if ``gathers``)."""
+        return sum(
+            2 * sum(lp.rows) * hidden * (hidden + (lp.inputs if gathers else 0))
+            for lp in self.layers
+        )
+
+    def num_kernels(self) -> int:
+        """Kernels of one sample through :func:`run_single`: encoders and decoder 4, and per
+        layer a gather, a split, a concatenation, a ReLU and one GEMM per group."""
+        return 4 + sum(4 + len(lp.groups) for lp in self.layers)
 
 
-def _gather(graph: MorphologyGraph, grp: Group, adjacency: Mapping, pos: dict) -> Tensor:
-    out = torch.zeros(len(grp.nodes) * (1 + len(grp.slots)), graph.num_nodes)
+def _gather(grp: Group, adjacency: Mapping, pos: dict) -> Tensor:
+    out = torch.zeros(len(grp.nodes) * (1 + len(grp.slots)), len(pos))
     r = 0
     for i in grp.nodes:
         out[r, pos[(grp.node_type, i)]] = 1.0
@@ -136,49 +226,77 @@ def _gather(graph: MorphologyGraph, grp: Group, adjacency: Mapping, pos: dict) -
     return out
 
 
-class DensePlan:
+@dataclass(frozen=True)
+class DenseLayer:
+    """One layer of a :class:`DensePlan`: buffer names of its mixing matrix and node types."""
+
+    mix: str
+    types: str
+    inputs: int
+    outputs: int
+
+
+class DensePlan(_Constants):
     r"""A plan for one sample of a small network: two matmuls per layer.
 
     With the weight classes :math:`c` (one root class :math:`\sum_R \mathbf{W}_{R,1}` per node
     type, one neighbour class :math:`\mathbf{W}_{R,2}` per edge type), a layer is
     :math:`\mathbf{Y} = \varphi(\mathbf{M}\,[\mathbf{X}\mathbf{W}_1^\top \ldots
     \mathbf{X}\mathbf{W}_C^\top] + \mathbf{B})` with a constant mixing matrix
-    :math:`\mathbf{M} \in \mathbb{R}^{N \times NC}` (row :math:`i`, column :math:`jC + c`: one
+    :math:`\mathbf{M} \in \mathbb{R}^{N' \times NC}` (row :math:`i`, column :math:`jC + c`: one
     for the node's own root class, the neighbour count :math:`A_R[i, j]` for :math:`R`'s class).
     It multiplies every node by every class (more FLOPs) but needs few kernels, which wins when
-    the embedding is small. Nodes stay in encoder order.
+    the embedding is small. Nodes stay in encoder order; each layer keeps only its receptive
+    field (:func:`receptive_fields`), so its :math:`N'` output rows can be fewer than its
+    :math:`N` inputs.
     """
-
-    name = "dense"
 
     def __init__(
         self,
         graph: MorphologyGraph,
         adjacency: Mapping[EdgeType, Tensor],
         foot_types: Sequence[str],
+        num_layers: int,
     ) -> None:
-        self.classes = len(graph.types) + len(graph.edge_types)
-        pos, o = {}, 0
-        for t in graph.types:
-            for i in range(graph.num_nodes_of(t)):
-                pos[(t, i)], o = o, o + 1
-        n, c = graph.num_nodes, self.classes
-        mix = torch.zeros(n, n * c)
-        for (t, _), p in pos.items():
-            mix[p, p * c + graph.types.index(t)] = 1.0
-        for r, et in enumerate(graph.edge_types):
-            a = adjacency[et]
-            for d, src in a.nonzero().tolist():
-                mix[pos[(et[2], d)], pos[(et[0], src)] * c + len(graph.types) + r] = a[d, src]
-        node_type = torch.tensor([graph.types.index(t) for (t, _) in pos], dtype=torch.long)
-        self.tensors = {"_dense_mix": mix, "_dense_types": node_type}
-        feet = [pos[(t, i)] for t in foot_types for i in range(graph.num_nodes_of(t))]
-        self.foot = (feet[0], len(feet))  # foot types come last in graph.types order
+        super().__init__("dense")
+        self.classes = c = len(graph.types) + len(graph.edge_types)
+        order = _encoder_order(graph)
+        need = receptive_fields(graph, adjacency, foot_types, num_layers)
+        prev, layers = order, []
+        for layer in range(1, num_layers + 1):
+            out_nodes = [k for k in order if k in need[layer]]
+            pos = {k: p for p, k in enumerate(prev)}
+            mix = torch.zeros(len(out_nodes), len(prev) * c)
+            for r, (t, i) in enumerate(out_nodes):
+                mix[r, pos[(t, i)] * c + graph.types.index(t)] = 1.0
+                for k, et in enumerate(graph.edge_types):
+                    if et[2] != t:
+                        continue
+                    for j in adjacency[et][i].nonzero().flatten().tolist():
+                        mix[r, pos[(et[0], j)] * c + len(graph.types) + k] = adjacency[et][i, j]
+            types = torch.tensor([graph.types.index(t) for t, _ in out_nodes], dtype=torch.long)
+            layers.append(
+                DenseLayer(self._add("mix", mix), self._add("types", types), len(prev),
+                           len(out_nodes))
+            )
+            prev = out_nodes
+        self.layers = tuple(layers)
+        pos = {k: p for p, k in enumerate(prev)}
+        self.foot = self._rows(
+            [pos[(t, i)] for t in foot_types for i in range(graph.num_nodes_of(t))], len(pos)
+        )
 
-    def flops(self, num_nodes: int, hidden: int) -> int:
-        """FLOPs of one layer on one sample."""
+    def flops(self, hidden: int) -> int:
+        """FLOPs of the layers on one sample."""
         c = self.classes
-        return 2 * num_nodes * hidden * c * hidden + 2 * num_nodes * num_nodes * c * hidden
+        return sum(
+            2 * lp.inputs * hidden * c * hidden + 2 * lp.outputs * lp.inputs * c * hidden
+            for lp in self.layers
+        )
+
+    def num_kernels(self) -> int:
+        """Kernels of one sample through :func:`run_dense_single`."""
+        return 4 + 3 * len(self.layers)
 
 
 def adjacency(graph: MorphologyGraph) -> dict[EdgeType, Tensor]:
@@ -192,8 +310,10 @@ def adjacency(graph: MorphologyGraph) -> dict[EdgeType, Tensor]:
     return out
 
 
-def build_plans(graph: MorphologyGraph, foot_types: Sequence[str]) -> dict[str, Plan]:
-    """The ``coarse``, ``fine`` and ``dense`` plans of ``graph``."""
+def build_plans(
+    graph: MorphologyGraph, foot_types: Sequence[str], num_layers: int
+) -> dict[str, Plan | DensePlan]:
+    """The ``coarse``, ``fine`` and ``dense`` plans of ``graph`` for ``num_layers`` layers."""
     adj = adjacency(graph)
     incoming = {t: tuple(et for et in graph.edge_types if et[2] == t) for t in graph.types}
     coarse, fine = [], []
@@ -206,28 +326,35 @@ def build_plans(graph: MorphologyGraph, foot_types: Sequence[str]) -> dict[str, 
             by_slots.setdefault(slots, []).append(i)
         fine += [Group(t, tuple(v), s, incoming[t]) for s, v in by_slots.items()]
     return {
-        "coarse": Plan(graph, "coarse", coarse, adj, foot_types),
-        "fine": Plan(graph, "fine", fine, adj, foot_types),
-        "dense": DensePlan(graph, adj, foot_types),
+        "coarse": Plan(graph, "coarse", coarse, adj, foot_types, num_layers),
+        "fine": Plan(graph, "fine", fine, adj, foot_types, num_layers),
+        "dense": DensePlan(graph, adj, foot_types, num_layers),
     }
 
 
 def _encode_single(feats: list[Tensor], enc: list) -> Tensor:
-    """Encoders of one sample: ``[N, h]`` node embeddings, node types stacked in order."""
-    xs = [torch.addmm(b, f[0], w) for f, (w, b) in zip(feats, enc)]
+    """Encoders of one sample (``[n_t, F_t]`` per type): ``[N, h]``, node types stacked in order."""
+    xs = [torch.addmm(b, f, w) for f, (w, b) in zip(feats, enc)]
     return (torch.cat(xs) if len(xs) > 1 else xs[0]).relu_()
+
+
+def _select(
+    x: Tensor, rows: tuple[int, int] | str | None, buf: Mapping[str, Tensor], dim: int
+) -> Tensor:
+    if rows is None:
+        return x
+    return x.narrow(dim, *rows) if isinstance(rows, tuple) else x.index_select(dim, buf[rows])
 
 
 def _decode_single(feet: Tensor, dec: list, foot_sizes: Sequence[int],
                    feet_index: Tensor | None) -> Tensor:
-    """Decoders of one sample's foot embeddings: ``[1, n_feet, n_y]`` in ``graph.feet`` order."""
+    """Decoders of one sample's foot embeddings: ``[n_feet, n_y]`` in ``graph.feet`` order."""
     if len(dec) == 1:
         y = torch.addmm(dec[0][1], feet, dec[0][0])
     else:
         parts = feet.split(list(foot_sizes))
         y = torch.cat([torch.addmm(b, f, w) for f, (w, b) in zip(parts, dec)])
-    y = y if feet_index is None else y.index_select(0, feet_index)
-    return y.unsqueeze(0)
+    return y if feet_index is None else y.index_select(0, feet_index)
 
 
 def run_dense_single(
@@ -241,11 +368,9 @@ def run_dense_single(
     """:func:`run_single` with the :class:`DensePlan` (layers hold ``(W_all, B_nodes)`` pairs)."""
     enc, layers, dec = weights
     x = _encode_single(feats, enc)
-    mix = buf["_dense_mix"]
-    for w, b in layers:
-        x = torch.addmm(b, mix, torch.mm(x, w).view(-1, x.shape[1])).relu_()
-    feet = x.narrow(0, *plan.foot)
-    return _decode_single(feet, dec, foot_sizes, feet_index)
+    for lp, (w, b) in zip(plan.layers, layers):
+        x = torch.addmm(b, buf[lp.mix], torch.mm(x, w).view(-1, x.shape[1])).relu_()
+    return _decode_single(_select(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)
 
 
 # -- kernels ----------------------------------------------------------------------------------
@@ -297,21 +422,18 @@ def run_batch(
     ]
     x = (torch.cat(xs, dim=1) if len(xs) > 1 else xs[0]).relu_()
     h = x.shape[-1]
-    for layer, fused in enumerate(layers):
+    for lp, fused in zip(plan.layers, layers):
         if bags is None:  # one batched matmul by every group's gather, then one copy per group
-            u = torch.matmul(buf[plan.stack_first if layer == 0 else plan.stack], x)
-            parts = u.split(plan.rows, dim=1)
+            parts = torch.matmul(buf[lp.stack], x).split(lp.rows, dim=1)
         else:
             flat = x.view(-1, h)
-            names = plan.gather_first if layer == 0 else plan.gather
-            parts = [_bag(flat, *bags[name]) for name in names]
+            parts = [_bag(flat, *bags[name]) for name in lp.gather]
         outs = [
             torch.addmm(b, part.reshape(-1, w.shape[0]), w).view(-1, n, h)
-            for part, n, (w, b) in zip(parts, plan.sizes, fused)
+            for part, n, (w, b) in zip(parts, lp.sizes, fused)
         ]
         x = (torch.cat(outs, dim=1) if len(outs) > 1 else outs[0]).relu_()
-    rows = plan.foot_enc if not layers else plan.foot
-    feet = x.narrow(1, *rows) if isinstance(rows, tuple) else x.index_select(1, buf[rows])
+    feet = _select(x, plan.foot, buf, 1)
     ys = [
         torch.addmm(b, f.reshape(-1, h), w).view(-1, n, w.shape[1])
         for f, n, (w, b) in zip(feet.split(list(foot_sizes), dim=1), foot_sizes, dec)
@@ -332,16 +454,15 @@ def run_single(
     foot_sizes: Sequence[int],
     feet_index: Tensor | None,
 ) -> Tensor:
-    """:func:`run_batch` for a batch of one, on 2-D tensors (fewer and cheaper kernels)."""
+    """:func:`run_batch` for one sample, on 2-D tensors (fewer and cheaper kernels): ``feats``
+    holds ``[n_t, F_t]`` per type and the result is ``[n_feet, n_y]``."""
     enc, layers, dec = weights
     x = _encode_single(feats, enc)
-    for layer, fused in enumerate(layers):
-        u = torch.mm(buf[plan.stack_first if layer == 0 else plan.stack], x)
+    for lp, fused in zip(plan.layers, layers):
+        u = torch.mm(buf[lp.stack], x)
         outs = [
             torch.addmm(b, part.view(n, -1), w)
-            for part, n, (w, b) in zip(u.split(plan.rows), plan.sizes, fused)
+            for part, n, (w, b) in zip(u.split(lp.rows), lp.sizes, fused)
         ]
         x = (torch.cat(outs) if len(outs) > 1 else outs[0]).relu_()
-    rows = plan.foot_enc if not layers else plan.foot
-    feet = x.narrow(0, *rows) if isinstance(rows, tuple) else x.index_select(0, buf[rows])
-    return _decode_single(feet, dec, foot_sizes, feet_index)
+    return _decode_single(_select(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)

@@ -15,6 +15,7 @@ from torch import Tensor, nn
 from ..errors import ModelError
 from ..graph.morphology import KINDS, MorphologyGraph
 from .engine import (
+    DensePlan,
     Group,
     Plan,
     bag_index,
@@ -23,6 +24,7 @@ from .engine import (
     run_dense_single,
     run_single,
 )
+from .kernel import TrainingKernel, parameter_layout
 
 __all__ = ["MIHGNN", "MIHGNNConv", "EdgeWeights", "edge_key", "num_parameters"]
 
@@ -89,6 +91,16 @@ class MIHGNNConv(nn.Module):
             blocks = [w_root] + [self.edges[edge_key(et)].lin_rel.weight for et in g.slots]
             out.append((torch.cat(blocks, dim=1).t() if len(blocks) > 1 else w_root.t(), bias))
         return out
+
+    def unused(self, groups: Sequence[Group]) -> list[Tensor]:
+        """The parameters :meth:`fused` does not read for ``groups``."""
+        used: set[int] = set()
+        for g in groups:
+            for et in g.incoming:
+                e = self.edges[edge_key(et)]
+                used.update((id(e.lin_root.weight), id(e.lin_rel.bias)))
+            used.update(id(self.edges[edge_key(et)].lin_rel.weight) for et in g.slots)
+        return [p for p in self.parameters() if id(p) not in used]
 
     def fused_dense(
         self, node_types: Sequence[str], node_type_index: Tensor
@@ -177,16 +189,26 @@ class MIHGNN(nn.Module):
         self.encoders = nn.ModuleDict({t: nn.Linear(c, h) for t, c in self.in_channels.items()})
         self.convs = nn.ModuleList(MIHGNNConv(graph.edge_types, h) for _ in range(self.num_layers))
         self.decoders = nn.ModuleDict({t: nn.Linear(h, self.out_channels) for t in self.foot_types})
-        self.plans: dict[str, Plan] = build_plans(graph, self.foot_types)
-        for plan in self.plans.values():
-            for name, t in plan.tensors.items():
-                self.register_buffer(name, t, persistent=False)
+        self.plans: dict[str, Plan | DensePlan] = build_plans(
+            graph, self.foot_types, self.num_layers
+        )
+        for name, t in (kv for plan in self.plans.values() for kv in plan.tensors.items()):
+            self.register_buffer(name, t, persistent=False)
         self.foot_sizes = tuple(graph.num_nodes_of(t) for t in self.foot_types)
         self._num_nodes = {t: graph.num_nodes_of(t) for t in graph.types}
         order = [(t, i) for t in self.foot_types for i in range(graph.num_nodes_of(t))]
         perm = [order.index(graph.local_index(f)) for f in graph.feet]
         self._reorder = perm != list(range(len(perm)))
         self.register_buffer("_feet_index", torch.tensor(perm, dtype=torch.long), persistent=False)
+        #: One-node autograd kernels (hand-written backward) for batches with gradients.
+        self.kernels = {
+            name: TrainingKernel(self, self.plans[name]) for name in ("coarse", "fine")
+        }
+        #: Run batches with gradients through :attr:`kernels` (``False``: plain autograd, e.g.
+        #: for double backward).
+        self.training_kernel = True
+        for name, t in (kv for k in self.kernels.values() for kv in k.tensors.items()):
+            self.register_buffer(name, t, persistent=False)
         #: Samples per chunk of a large inference batch (keeps the embeddings in cache).
         self.chunk_size = (
             int(chunk_size) if chunk_size else max(16, (1 << 19) // (graph.num_nodes * h))
@@ -199,13 +221,13 @@ class MIHGNN(nn.Module):
         self._bag_cache: dict = {}
 
     def _pick_single_plan(self) -> str:
-        """The cheaper one-sample plan by a cost model: ~2 us per kernel, ~50 GFLOP/s."""
-        n, h = self.graph.num_nodes, self.hidden_channels
-        coarse = self.plans["coarse"]
-        coarse_flops = 2 * coarse.num_rows() * h * (h + n)
-        coarse_us = coarse_flops / 5e4 + 2.0 * (4 + 2 * len(coarse.groups))
-        dense_us = self.plans["dense"].flops(n, h) / 5e4 + 2.0 * 3
-        return "dense" if dense_us < coarse_us else "coarse"
+        """The cheaper one-sample plan by a cost model: ~3 us per kernel, ~50 GFLOP/s."""
+        h = self.hidden_channels
+        cost = {
+            name: self.plans[name].flops(h) / 5e4 + 3.0 * self.plans[name].num_kernels()
+            for name in ("coarse", "dense")
+        }
+        return min(cost, key=cost.get)
 
     # -- weights ------------------------------------------------------------------------------
     def fused_weights(self, plan: str = "fine") -> tuple[list, list, list]:
@@ -215,12 +237,14 @@ class MIHGNN(nn.Module):
         hold one ``(W^T, b)`` pair per group of the plan (:meth:`MIHGNNConv.fused`).
         """
         enc = [(m.weight.t(), m.bias) for m in self.encoders.values()]
+        p, types = self.plans[plan], self.graph.types
         if plan == "dense":
-            types = self._buffers["_dense_types"]
-            layers = [conv.fused_dense(self.graph.types, types) for conv in self.convs]
+            layers = [
+                conv.fused_dense(types, self._buffers[lp.types])
+                for conv, lp in zip(self.convs, p.layers)
+            ]
         else:
-            groups = self.plans[plan].groups
-            layers = [conv.fused(groups) for conv in self.convs]
+            layers = [conv.fused(lp.groups) for conv, lp in zip(self.convs, p.layers)]
         dec = [(m.weight.t(), m.bias) for m in self.decoders.values()]
         return enc, layers, dec
 
@@ -242,24 +266,42 @@ class MIHGNN(nn.Module):
         return cached[1]
 
     def _param_list(self) -> list[Tensor]:
-        plist = self.__dict__.get("_plist")
-        if plist is None:
-            plist = self.__dict__["_plist"] = list(self.parameters())
-        return plist
+        return self._derived("params", lambda: list(self.parameters()))
+
+    def _kernel_params(self) -> list[Tensor]:
+        return self._derived("kernel", lambda: parameter_layout(self))
+
+    def _unused(self, plan: str) -> list[Tensor]:
+        """Layer parameters that ``plan`` never reads: they cannot reach a foot's output."""
+
+        def find() -> list[Tensor]:
+            if plan == "dense":
+                return []
+            layers = self.plans[plan].layers
+            return [t for conv, lp in zip(self.convs, layers) for t in conv.unused(lp.groups)]
+
+        return self._derived(("unused", plan), find)
+
+    def _derived(self, key, make):
+        """A value derived from the parameter objects, dropped when they may change."""
+        cache = self.__dict__.setdefault("_derived_cache", {})
+        if key not in cache:
+            cache[key] = make()
+        return cache[key]
 
     def _apply(self, fn, recurse: bool = True):
-        self.__dict__.pop("_plist", None)
+        self.__dict__.pop("_derived_cache", None)
         self._cache, self._bag_cache = {}, {}
         return super()._apply(fn, recurse)
 
     def __getstate__(self) -> dict:  # pickling / deepcopy: the caches are rebuilt on use
         state = self.__dict__.copy()
-        state.pop("_plist", None)
+        state.pop("_derived_cache", None)
         state["_cache"], state["_bag_cache"] = {}, {}
         return state
 
     def load_state_dict(self, state_dict, strict: bool = True, assign: bool = False):
-        self.__dict__.pop("_plist", None)
+        self.__dict__.pop("_derived_cache", None)
         self._cache = {}
         return super().load_state_dict(state_dict, strict=strict, assign=assign)
 
@@ -270,19 +312,25 @@ class MIHGNN(nn.Module):
         if batch == 0:
             return feats[0].new_zeros(0, len(self.graph.feet), self.out_channels)
         name = self.single_plan if batch == 1 else "coarse" if batch <= self.small_batch else "fine"
-        plan, weights = self.plans[name], self._weights(name)
         index = self._feet_index if self._reorder else None
+        grad = torch.is_grad_enabled()
+        if grad and batch > 1 and self.training_kernel:
+            params = self._kernel_params()
+            if any(p.requires_grad for p in params) or any(f.requires_grad for f in feats):
+                return self.kernels[name](feats, params, self._buffers, index)
+        plan, weights = self.plans[name], self._weights(name)
         args = (plan, self._buffers, self.foot_sizes, index)
         if batch == 1:
-            return (run_dense_single if name == "dense" else run_single)(feats, weights, *args)
-        if torch.is_grad_enabled():
-            return run_batch(feats, weights, *args)
-        if batch <= 2 * self.chunk_size:
-            return run_batch(feats, weights, *args, self._bags(plan, batch))
-        chunks = [list(c) for c in zip(*(f.split(self.chunk_size) for f in feats))]
-        return torch.cat(
-            [run_batch(c, weights, *args, self._bags(plan, len(c[0]))) for c in chunks]
-        )
+            one = [f[0] for f in feats]
+            y = (run_dense_single if name == "dense" else run_single)(one, weights, *args)[None]
+        elif grad or batch <= 2 * self.chunk_size:
+            y = run_batch(feats, weights, *args, None if grad else self._bags(plan, batch))
+        else:
+            chunks = [list(c) for c in zip(*(f.split(self.chunk_size) for f in feats))]
+            return torch.cat(
+                [run_batch(c, weights, *args, self._bags(plan, len(c[0]))) for c in chunks]
+            )
+        return _tie(y, self._unused(name)) if grad else y
 
     def _bags(self, plan: Plan, batch: int) -> dict[str, tuple]:
         """:func:`~morphgnn.models.engine.bag_index` of every gather of ``plan`` (cached)."""
@@ -291,7 +339,7 @@ class MIHGNN(nn.Module):
         if bags is None:
             if len(self._bag_cache) >= 16:
                 self._bag_cache.clear()
-            names = dict.fromkeys(plan.gather_first + plan.gather)
+            names = dict.fromkeys(n for lp in plan.layers for n in lp.gather)
             bags = self._bag_cache[key] = {n: bag_index(self._buffers[n], batch) for n in names}
         return bags
 
@@ -329,14 +377,19 @@ class MIHGNN(nn.Module):
         """FLOPs (2 per multiply-add) of one sample's forward on the GEMMs of ``plan``.
 
         ``fine`` and ``coarse`` count what the engine runs (with the gather matmuls); ``minimal``
-        counts only the multiply-adds of eq. 4-5 (the fine plan without the gathers).
+        counts only the multiply-adds the feet's outputs need (the fine plan without the
+        gathers); ``full`` counts eq. 4-5 at every node of every layer (each neighbour sum once).
         """
+        if plan not in ("fine", "coarse", "minimal", "full"):
+            raise ModelError(f"flops_per_sample: unknown plan {plan!r} (fine, coarse, minimal, full)")
         g, h = self.graph, self.hidden_channels
         enc = sum(2 * g.num_nodes_of(t) * c * h for t, c in self.in_channels.items())
         p = self.plans["coarse" if plan == "coarse" else "fine"]
-        gather = 0 if plan == "minimal" else 2 * p.num_rows() * g.num_nodes * h
-        layer = 2 * p.num_rows() * h * h + gather
-        return enc + self.num_layers * layer + 2 * len(g.feet) * h * self.out_channels
+        if plan == "full":
+            layers = self.num_layers * 2 * p.num_rows() * h * h
+        else:
+            layers = p.flops(h, gathers=plan != "minimal")
+        return enc + layers + 2 * len(g.feet) * h * self.out_channels
 
     def extra_repr(self) -> str:
         return (
@@ -358,6 +411,15 @@ class MIHGNN(nn.Module):
         from .pyg import to_mihgnn
 
         return to_mihgnn(pyg_model, graph)
+
+
+def _tie(y: Tensor, unused: list[Tensor]) -> Tensor:
+    """``y`` plus an exact zero that depends on ``unused``: their gradients become zeros (as
+    in a network that computes every node) instead of ``None``, which optimizers and
+    DistributedDataParallel expect of every parameter."""
+    if not unused or not any(t.requires_grad for t in unused):
+        return y
+    return y + torch.cat([t.reshape(-1)[:0] for t in unused]).sum()
 
 
 def _contiguous(pairs: list[tuple[Tensor, Tensor]]) -> list[tuple[Tensor, Tensor]]:

@@ -228,10 +228,24 @@ def test_fine_plan_does_exactly_the_paper_multiply_adds(quad):
     # per sample-layer: rows = 17 root products + 25 neighbour sums (4 + 1 + 12 + 4 + 4)
     assert model.plans["fine"].num_rows() == 42
     h = model.hidden_channels
-    assert (
-        model.flops_per_sample("minimal")
-        == 2 * (900 * 1 + 300 * 12 + 900 * 4) * h + (8 * 2 * 42 * h * h) + 2 * 4 * h * 2
-    )
+    enc_dec = 2 * (900 * 1 + 300 * 12 + 900 * 4) * h + 2 * 4 * h * 2
+    assert model.flops_per_sample("full") == enc_dec + 8 * 2 * 42 * h * h
+    # the last layers skip nodes out of the feet's reach: layer 8 computes the feet (4 roots +
+    # 4 sums), layer 7 adds the knees (12 rows), layer 6 the hips (8), layer 5 the hip
+    # abduction joints (12); the base (2 rows) only matters up to layer 4
+    rows = [sum(lp.rows) for lp in model.plans["fine"].layers]
+    assert rows == [42, 42, 42, 42, 40, 28, 20, 8]
+    assert model.flops_per_sample("minimal") == enc_dec + 2 * sum(rows) * h * h
+
+
+def test_receptive_fields_of_a_quadruped(quad):
+    from morphgnn.models.engine import adjacency, receptive_fields
+
+    need = receptive_fields(quad, adjacency(quad), ("foot",), 5)
+    # feet, + knees, + hips, + hip abduction joints, + base
+    assert [len(s) for s in need] == [17, 17, 16, 12, 8, 4]
+    assert need[5] == {("foot", i) for i in range(4)}
+    assert ("base", 0) in need[1] and ("base", 0) not in need[2]
 
 
 def test_interleaved_foot_types_come_back_in_graph_order():

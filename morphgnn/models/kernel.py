@@ -1,0 +1,311 @@
+r"""The MI-HGNN training kernel: one autograd node for the whole network, backward by hand.
+
+With gradients, :func:`~morphgnn.models.engine.run_batch` lets autograd record every gather,
+weight concatenation, reshape and GEMM of every layer (several hundred nodes at batch 30), and the
+bookkeeping costs more than the arithmetic. :class:`TrainingKernel` runs the same network as one
+:class:`torch.autograd.Function` whose backward is written out:
+
+- activations are laid out **node-major**, ``[N, B, h]``: every layer's gathers of all groups are
+  one GEMM :math:`\mathbf U = \mathbf G\,\mathbf X` of the ``[R, N]`` gather matrix (rows ordered
+  group, slot, node) by ``X`` viewed ``[N, B h]``, and each ``(group, slot)`` block of ``U`` is a
+  contiguous ``[n B, h]`` matrix: no copies between layers;
+- a group's output is :math:`\mathbf b_T + \mathbf U_{g,0} (\sum_R \mathbf W_{R,1})^\top +
+  \sum_s \mathbf U_{g,s} \mathbf W_{s,2}^\top`, accumulated in place into its rows of the next
+  layer, so no fused weight is ever built;
+- the backward runs the transposed products in reverse: per block one weight-gradient GEMM and one
+  input-gradient GEMM, per layer one ReLU mask and one GEMM by :math:`\mathbf G^\top`. The root
+  weights and biases of the edge types into one node type get the gradient of their sum.
+
+Parameters that cannot reach a foot (pruned by :func:`~morphgnn.models.engine.receptive_fields`)
+get zero gradients. Double backward is not supported; :class:`~morphgnn.models.MIHGNN` falls back
+to the autograd engine when ``model.training_kernel`` is ``False``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import torch
+from torch import Tensor
+from torch.autograd.function import once_differentiable
+
+from .engine import Plan
+
+__all__ = ["TrainingKernel", "parameter_layout"]
+
+EdgeType = tuple[str, str, str]
+
+
+@dataclass(frozen=True)
+class _Block:
+    index: int  # position of the block among the layer's blocks (rows of U, in order)
+    weight: int  # parameter index of W_{s,2}; -1 for the root block
+
+
+@dataclass(frozen=True)
+class _Group:
+    node_type: str
+    size: int
+    blocks: tuple[_Block, ...]
+
+
+@dataclass(frozen=True)
+class _Layer:
+    gather: str  # buffer name of the slot-major gather matrix [R, N_in]
+    outputs: int
+    groups: tuple[_Group, ...]
+    roots: dict[str, tuple[int, ...]]  # node type -> parameter indices of its W_{R,1}
+    biases: dict[str, tuple[int, ...]]  # node type -> parameter indices of its b_R
+    unused: tuple[int, ...]  # parameter indices of this layer the feet cannot see
+
+    def block_sizes(self, batch: int) -> list[int]:
+        """Rows of each block of ``U`` viewed ``[R B, h]``."""
+        return [g.size * batch for g in self.groups for _ in g.blocks]
+
+    def group_sizes(self, batch: int) -> list[int]:
+        """Rows of each group's output viewed ``[N B, h]``."""
+        return [g.size * batch for g in self.groups]
+
+
+def parameter_layout(model) -> list[Tensor]:
+    """The parameters in the kernel's order: encoders ``(W, b)`` per node type, per layer and
+    edge type ``(W_1, W_2, b)``, decoders ``(W, b)`` per foot type."""
+    out: list[Tensor] = []
+    for m in model.encoders.values():
+        out += [m.weight, m.bias]
+    for conv in model.convs:
+        for e in conv.edges.values():
+            out += [e.lin_root.weight, e.lin_rel.weight, e.lin_rel.bias]
+    for m in model.decoders.values():
+        out += [m.weight, m.bias]
+    return out
+
+
+class TrainingKernel:
+    """The static structure of one plan for :class:`_Network` (built once per model and plan).
+
+    Args:
+        model (MIHGNN): the network (its graph, channel sizes and module order).
+        plan (Plan): the partition to run (``fine`` or ``coarse``).
+    """
+
+    def __init__(self, model, plan: Plan) -> None:
+        graph = model.graph
+        self.types = tuple(model.in_channels)
+        self.sizes = tuple(graph.num_nodes_of(t) for t in self.types)
+        self.foot_sizes = tuple(model.foot_sizes)
+        self.foot = plan.foot
+        n_enc = 2 * len(self.types)
+        edge_types = model.convs[0].edge_types if model.num_layers else ()
+        per_layer = 3 * len(edge_types)
+        self.num_params = n_enc + per_layer * model.num_layers + 2 * len(self.foot_sizes)
+        self.tensors: dict[str, Tensor] = {}
+        layers = []
+        for index, lp in enumerate(plan.layers):
+            base = n_enc + index * per_layer
+            pos = {et: base + 3 * k for k, et in enumerate(edge_types)}
+            perm, groups, start, nblocks, out = [], [], 0, 0, 0
+            used: set[int] = set()
+            for g, n in zip(lp.groups, lp.sizes):
+                k = 1 + len(g.slots)
+                perm += [start + i * k + s for s in range(k) for i in range(n)]
+                blocks = [_Block(nblocks, -1)] + [
+                    _Block(nblocks + 1 + s, pos[et] + 1) for s, et in enumerate(g.slots)
+                ]
+                groups.append(_Group(g.node_type, n, tuple(blocks)))
+                used.update(pos[et] + j for et in g.incoming for j in (0, 2))
+                used.update(b.weight for b in blocks[1:])
+                start, nblocks, out = start + n * k, nblocks + k, out + n
+            gather = plan.tensors[lp.stack][torch.tensor(perm, dtype=torch.long)]
+            name = f"_kernel_{plan.name}_{index}"
+            self.tensors[name] = gather
+            incoming = {g.node_type: g.incoming for g in lp.groups}
+            layers.append(
+                _Layer(
+                    gather=name,
+                    outputs=out,
+                    groups=tuple(groups),
+                    roots={t: tuple(pos[et] for et in ets) for t, ets in incoming.items()},
+                    biases={t: tuple(pos[et] + 2 for et in ets) for t, ets in incoming.items()},
+                    unused=tuple(
+                        i for i in range(base, base + per_layer) if i not in used
+                    ),
+                )
+            )
+        self.layers = tuple(layers)
+
+    def __call__(
+        self,
+        feats: Sequence[Tensor],
+        params: Sequence[Tensor],
+        buf: Mapping[str, Tensor],
+        feet_index: Tensor | None,
+    ) -> Tensor:
+        """The network on a batch: ``[B, n_feet, n_y]`` (feet reordered by ``feet_index``)."""
+        if len(params) != self.num_params:
+            raise ValueError(f"expected {self.num_params} parameters, got {len(params)}")
+        gathers = [buf[layer.gather] for layer in self.layers]
+        foot = buf[self.foot] if isinstance(self.foot, str) else None
+        return _Network.apply(self, gathers, foot, feet_index, len(feats), *feats, *params)
+
+
+def _sum(tensors: list[Tensor]) -> Tensor:
+    total = tensors[0]
+    for t in tensors[1:]:
+        total = total + t
+    return total
+
+
+def _foot_rows(x: Tensor, kernel: TrainingKernel, foot: Tensor | None) -> Tensor:
+    """The feet's rows of the last layout ``[N, B, h]`` (a view unless they need an index)."""
+    if kernel.foot is None:
+        return x
+    if foot is not None:
+        return x.index_select(0, foot)
+    return x.narrow(0, *kernel.foot)
+
+
+class _Network(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, kernel, gathers, foot, feet_index, n_feats, *tensors):
+        feats, params = tensors[:n_feats], tensors[n_feats:]
+        batch = feats[0].shape[0]
+        h = params[0].shape[0]
+        # encoders: batch-major GEMMs, written node-major
+        x = feats[0].new_empty(sum(kernel.sizes), batch, h)
+        start = 0
+        for i, (f, n) in enumerate(zip(feats, kernel.sizes)):
+            w, b = params[2 * i], params[2 * i + 1]
+            e = torch.addmm(b, f.reshape(batch * n, f.shape[-1]), w.t())
+            x[start : start + n].copy_(e.view(batch, n, h).transpose(0, 1))
+            start += n
+        x.relu_()
+        xs, us, roots = [x], [], []
+        for layer, gather in zip(kernel.layers, gathers):
+            u = torch.mm(gather, x.view(x.shape[0], -1))
+            ub = u.view(-1, h).split(layer.block_sizes(batch))
+            y = x.new_empty(layer.outputs, batch, h)
+            outs = y.view(-1, h).split(layer.group_sizes(batch))
+            root = {t: _sum([params[i] for i in ix]) for t, ix in layer.roots.items()}
+            bias = {t: _sum([params[i] for i in ix]) for t, ix in layer.biases.items()}
+            for g, out in zip(layer.groups, outs):
+                b0 = g.blocks[0].index
+                torch.addmm(bias[g.node_type], ub[b0], root[g.node_type].t(), out=out)
+                for blk in g.blocks[1:]:
+                    out.addmm_(ub[blk.index], params[blk.weight].t())
+            y.relu_()
+            xs.append(y)
+            us.append(u)
+            roots.append(root)
+            x = y
+        feet = _foot_rows(x, kernel, foot)
+        ys, start = [], 0
+        d0 = len(params) - 2 * len(kernel.foot_sizes)
+        for k, n in enumerate(kernel.foot_sizes):
+            w, b = params[d0 + 2 * k], params[d0 + 2 * k + 1]
+            part = feet[start : start + n].reshape(-1, h)
+            ys.append(torch.addmm(b, part, w.t()).view(n, batch, -1))
+            start += n
+        y = (torch.cat(ys) if len(ys) > 1 else ys[0]).transpose(0, 1)
+        y = y.index_select(1, feet_index) if feet_index is not None else y.contiguous()
+        ctx.kernel, ctx.foot, ctx.feet_index = kernel, foot, feet_index
+        ctx.gathers, ctx.xs, ctx.us, ctx.roots = gathers, xs, us, roots
+        ctx.feats, ctx.params = feats, params
+        return y
+
+    @staticmethod
+    @once_differentiable
+    def backward(ctx, dy):
+        kernel, feats, params = ctx.kernel, ctx.feats, ctx.params
+        xs, us = ctx.xs, ctx.us
+        batch, h = dy.shape[0], params[0].shape[0]
+        grads: list[Tensor | None] = [None] * len(params)
+        if ctx.feet_index is not None:
+            inverse = torch.empty_like(ctx.feet_index)
+            inverse[ctx.feet_index] = torch.arange(len(inverse), device=inverse.device)
+            dy = dy.index_select(1, inverse)
+        dyn = dy.transpose(0, 1).contiguous()  # [n_feet, B, n_y]
+        last = xs[-1]
+        feet = _foot_rows(last, kernel, ctx.foot)
+        dfeet = torch.empty_like(feet)
+        d0 = len(params) - 2 * len(kernel.foot_sizes)
+        start = 0
+        for k, n in enumerate(kernel.foot_sizes):
+            w = params[d0 + 2 * k]
+            g = dyn[start : start + n].reshape(-1, dyn.shape[-1])
+            xf = feet[start : start + n].reshape(-1, h)
+            grads[d0 + 2 * k] = torch.mm(g.t(), xf)
+            grads[d0 + 2 * k + 1] = g.sum(0)
+            torch.mm(g, w, out=dfeet[start : start + n].view(-1, h))
+            start += n
+        if kernel.foot is None:
+            dx = dfeet
+        else:
+            dx = torch.zeros_like(last)
+            if ctx.foot is not None:
+                dx.index_copy_(0, ctx.foot, dfeet)
+            else:
+                dx.narrow(0, *kernel.foot).copy_(dfeet)
+        for index in range(len(kernel.layers) - 1, -1, -1):
+            layer, u, root = kernel.layers[index], us[index], ctx.roots[index]
+            dz = torch.ops.aten.threshold_backward(dx, xs[index + 1], 0.0).view(-1, h)
+            du = torch.empty_like(u)
+            sizes = layer.block_sizes(batch)
+            ub, dub = u.view(-1, h).split(sizes), du.view(-1, h).split(sizes)
+            groot: dict[str, Tensor] = {}
+            gbias: dict[str, Tensor] = {}
+            for g, dzg in zip(layer.groups, dz.split(layer.group_sizes(batch))):
+                t = g.node_type
+                _accumulate(gbias, t, dzg.sum(0))
+                dzt = dzg.t()
+                for blk in g.blocks:
+                    k = blk.index
+                    if blk.weight < 0:
+                        torch.mm(dzg, root[t], out=dub[k])
+                        _accumulate_mm(groot, t, dzt, ub[k])
+                        continue
+                    torch.mm(dzg, params[blk.weight], out=dub[k])
+                    if grads[blk.weight] is None:
+                        grads[blk.weight] = torch.mm(dzt, ub[k])
+                    else:
+                        grads[blk.weight].addmm_(dzt, ub[k])
+            for t, ix in layer.roots.items():
+                for j, i in enumerate(ix):
+                    grads[i] = groot[t] if j == 0 else groot[t].clone()
+            for t, ix in layer.biases.items():
+                for j, i in enumerate(ix):
+                    grads[i] = gbias[t] if j == 0 else gbias[t].clone()
+            for i in layer.unused:
+                grads[i] = torch.zeros_like(params[i])
+            prev = xs[index]
+            dx = torch.mm(ctx.gathers[index].t(), du.view(u.shape[0], -1)).view_as(prev)
+        dx = torch.ops.aten.threshold_backward(dx, xs[0], 0.0)
+        feat_grads: list[Tensor | None] = []
+        start = 0
+        for i, (f, n) in enumerate(zip(feats, kernel.sizes)):
+            de = dx[start : start + n].transpose(0, 1).reshape(batch * n, h)
+            flat = f.reshape(batch * n, f.shape[-1])
+            grads[2 * i] = torch.mm(de.t(), flat)
+            grads[2 * i + 1] = de.sum(0)
+            needs = ctx.needs_input_grad[5 + i]
+            feat_grads.append(torch.mm(de, params[2 * i]).view_as(f) if needs else None)
+            start += n
+        for i, g in enumerate(grads):  # layers without any group of a type (pruned away)
+            if g is None:
+                grads[i] = torch.zeros_like(params[i])
+        return (None, None, None, None, None, *feat_grads, *grads)
+
+
+def _accumulate(acc: dict, key: str, value: Tensor) -> None:
+    if key in acc:
+        acc[key] += value
+    else:
+        acc[key] = value
+
+
+def _accumulate_mm(acc: dict, key: str, at: Tensor, b: Tensor) -> None:
+    if key in acc:
+        acc[key].addmm_(at, b)
+    else:
+        acc[key] = torch.mm(at, b)
