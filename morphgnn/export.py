@@ -3,7 +3,10 @@ r"""Export a trained :class:`~morphgnn.models.MIHGNN` to TorchScript or ONNX for
 Both exports run a frozen copy of the network (:class:`FrozenMIHGNN`): the fused weights and the
 engine's constant matrices become buffers, the forward takes one tensor per node type
 (``graph.types`` order) of shape ``[B, n_t, F_t]`` with any batch size ``B``, and returns
-``[B, n_feet, out]``. ONNX needs the optional extras: ``pip install 'morphgnn[onnx]'``.
+``[B, n_feet, out]``. With ``single=True`` the export is the engine's one-sample kernel instead
+(``B = 1``, fewer and smaller operators): the form to deploy for per-tick inference.
+:class:`OnnxModel` runs such an export in ONNX Runtime on one thread behind the model's own
+call signature. ONNX needs the optional extras: ``pip install 'morphgnn[onnx]'``.
 """
 
 from __future__ import annotations
@@ -17,7 +20,14 @@ from torch import Tensor, nn
 
 from .errors import ModelError
 
-__all__ = ["FrozenMIHGNN", "to_torchscript", "to_onnx", "onnx_session", "example_input"]
+__all__ = [
+    "FrozenMIHGNN",
+    "OnnxModel",
+    "to_torchscript",
+    "to_onnx",
+    "onnx_session",
+    "example_input",
+]
 
 _ONNX_HINT = "pip install 'morphgnn[onnx]'"
 
@@ -28,20 +38,35 @@ class FrozenMIHGNN(nn.Module):
     Args:
         model (MIHGNN): the trained network.
         plan (str, optional): the engine partition, ``coarse`` (fewest kernels, best for small
-            batches) or ``fine`` (fewest FLOPs, best for large batches) (default: ``coarse``).
+            batches), ``fine`` (fewest FLOPs, best for large batches) or, with ``single``,
+            ``dense`` (two matmuls per layer, best for one sample of a small network)
+            (default: ``None``: ``coarse``, or the model's ``single_plan`` with ``single``).
+        single (bool, optional): run the one-sample kernel on one sample without a batch axis
+            (default: ``False``, a batch of any size).
 
     Shapes:
-        - **input:** one tensor per node type (``graph.types`` order), :math:`(B, n_t, F_t)`
-        - **output:** :math:`(B, n_\text{feet}, n_y)`
+        - **input:** one tensor per node type (``graph.types`` order), :math:`(B, n_t, F_t)`;
+          with ``single``, :math:`(n_t, F_t)`
+        - **output:** :math:`(B, n_\text{feet}, n_y)`; with ``single``,
+          :math:`(n_\text{feet}, n_y)`
     """
 
-    def __init__(self, model: nn.Module, plan: str = "coarse") -> None:
+    def __init__(self, model: nn.Module, plan: str | None = None, single: bool = False) -> None:
         super().__init__()
-        from .models.engine import run_batch
+        from .models.engine import run_batch, run_dense_single, run_single
 
-        if plan not in ("coarse", "fine"):
-            raise ModelError(f"FrozenMIHGNN: plan must be one of coarse, fine, not {plan!r}")
-        self._run = run_batch
+        if plan is None:
+            plan = model.single_plan if single else "coarse"
+        allowed = ("coarse", "fine", "dense") if single else ("coarse", "fine")
+        if plan not in allowed:
+            raise ModelError(
+                f"FrozenMIHGNN: plan must be one of {', '.join(allowed)}, not {plan!r}"
+                + ("" if single or plan != "dense" else " (dense needs single=True)")
+            )
+        self.single = bool(single)
+        self._run = (
+            (run_dense_single if plan == "dense" else run_single) if single else run_batch
+        )
         self.plan = model.plans[plan]
         self.types = tuple(model.in_channels)
         self.in_channels = dict(model.in_channels)
@@ -50,6 +75,9 @@ class FrozenMIHGNN(nn.Module):
         self.reorder = model._reorder
         with torch.no_grad():
             enc, layers, dec = model.fused_weights(plan)
+        if plan == "dense":
+            layers = [[pair] for pair in layers]
+        self._dense = plan == "dense"
         self._shapes = (len(enc), [len(f) for f in layers], len(dec))
         for i, (w, b) in enumerate(enc):
             self._keep(f"enc_{i}", w, b)
@@ -73,6 +101,8 @@ class FrozenMIHGNN(nn.Module):
         n_enc, n_layers, n_dec = self._shapes
         enc = [self._pair(f"enc_{i}") for i in range(n_enc)]
         layers = [[self._pair(f"layer{i}_{k}") for k in range(n)] for i, n in enumerate(n_layers)]
+        if self._dense:
+            layers = [fused[0] for fused in layers]
         dec = [self._pair(f"dec_{i}") for i in range(n_dec)]
         index = self._buffers["feet_index"] if self.reorder else None
         return self._run(
@@ -90,32 +120,44 @@ def example_input(model: nn.Module, batch: int = 2) -> dict[str, Tensor]:
     }
 
 
-def _positional(model: nn.Module, example: Mapping[str, Tensor] | None) -> tuple[Tensor, ...]:
-    example = example_input(model) if example is None else example
-    return tuple(model.check_input(example))
+def _positional(
+    model: nn.Module, example: Mapping[str, Tensor] | None, single: bool = False
+) -> tuple[Tensor, ...]:
+    example = example_input(model, 1 if single else 2) if example is None else example
+    xs = tuple(model.check_input(example))
+    if not single:
+        return xs
+    if xs[0].shape[0] != 1:
+        raise ModelError(
+            f"single-sample export: the example must have batch size 1, found {xs[0].shape[0]}"
+        )
+    return tuple(x[0] for x in xs)
 
 
 def to_torchscript(
     model: nn.Module,
     path: str | os.PathLike[str] | None = None,
     example: Mapping[str, Tensor] | None = None,
-    plan: str = "coarse",
+    plan: str | None = None,
+    single: bool = False,
 ) -> torch.jit.ScriptModule:
     """Trace ``model`` (frozen) to TorchScript and save it to ``path`` if given.
 
     The traced module takes one tensor per node type, in ``graph.types`` order
-    (``module(*[x[t] for t in graph.types])``), any batch size.
+    (``module(*[x[t] for t in graph.types])``), any batch size; with ``single``, one sample
+    without a batch axis (``[n_t, F_t]`` in, ``[n_feet, n_y]`` out).
 
     Args:
         model (MIHGNN): the network.
         path (str or PathLike, optional): where to save (default: ``None``, not saved).
         example (Mapping[str, Tensor], optional): inputs to trace with (default: random).
-        plan (str, optional): engine partition, see :class:`FrozenMIHGNN` (default: ``coarse``).
+        plan (str, optional): engine partition, see :class:`FrozenMIHGNN`.
+        single (bool, optional): trace the one-sample kernel (batch size 1 only).
     """
-    frozen = FrozenMIHGNN(model, plan).eval()
+    frozen = FrozenMIHGNN(model, plan, single).eval()
     with torch.no_grad(), warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # TorchScript is still supported
-        traced = torch.jit.trace(frozen, _positional(model, example), check_trace=False)
+        traced = torch.jit.trace(frozen, _positional(model, example, single), check_trace=False)
     if path is not None:
         traced.save(os.fspath(path))
     return traced
@@ -125,8 +167,9 @@ def to_onnx(
     model: nn.Module,
     path: str | os.PathLike[str],
     example: Mapping[str, Tensor] | None = None,
-    plan: str = "coarse",
+    plan: str | None = None,
     opset: int = 17,
+    single: bool = False,
 ) -> str:
     """Export ``model`` to ONNX with a dynamic batch axis; returns the path.
 
@@ -138,8 +181,11 @@ def to_onnx(
         model (MIHGNN): the network.
         path (str or PathLike): the ``.onnx`` file to write.
         example (Mapping[str, Tensor], optional): inputs to trace with (default: random).
-        plan (str, optional): engine partition, see :class:`FrozenMIHGNN` (default: ``coarse``).
+        plan (str, optional): engine partition, see :class:`FrozenMIHGNN`.
         opset (int, optional): the ONNX opset (default: ``17``).
+        single (bool, optional): export the one-sample kernel: inputs ``[n_t, F_t]`` and
+            output ``[n_feet, out]``, no batch axis (the fastest graph for per-tick inference)
+            (default: ``False``).
     """
     try:
         import onnx  # noqa: F401
@@ -147,14 +193,14 @@ def to_onnx(
         raise ModelError(
             f"ONNX export needs the onnx package; install it with {_ONNX_HINT}"
         ) from None
-    frozen = FrozenMIHGNN(model, plan).eval()
+    frozen = FrozenMIHGNN(model, plan, single).eval()
     names = list(frozen.types)
-    axes = {n: {0: "batch"} for n in names} | {"y": {0: "batch"}}
+    axes = None if single else {n: {0: "batch"} for n in names} | {"y": {0: "batch"}}
     with torch.no_grad(), warnings.catch_warnings():
         warnings.simplefilter("ignore")
         torch.onnx.export(
             frozen,
-            _positional(model, example),
+            _positional(model, example, single),
             os.fspath(path),
             input_names=names,
             output_names=["y"],
@@ -165,12 +211,130 @@ def to_onnx(
     return os.fspath(path)
 
 
-def onnx_session(path: str | os.PathLike[str]):
-    """An ``onnxruntime.InferenceSession`` on the CPU for an exported model."""
+def onnx_session(path: str | os.PathLike[str], threads: int | None = None):
+    """An ``onnxruntime.InferenceSession`` on the CPU for an exported model.
+
+    Args:
+        path (str or PathLike): the ``.onnx`` file.
+        threads (int, optional): intra-op threads; with a count, operators also run one after
+            another (no inter-op pool), as suits per-tick inference (default: ``None``, the
+            runtime's choice).
+    """
     try:
         import onnxruntime
     except ImportError:
         raise ModelError(
             f"running an ONNX model needs onnxruntime; install it with {_ONNX_HINT}"
         ) from None
-    return onnxruntime.InferenceSession(os.fspath(path), providers=["CPUExecutionProvider"])
+    options = onnxruntime.SessionOptions()
+    if threads is not None:
+        options.intra_op_num_threads = int(threads)
+        options.inter_op_num_threads = 1
+        options.execution_mode = onnxruntime.ExecutionMode.ORT_SEQUENTIAL
+    return onnxruntime.InferenceSession(
+        os.fspath(path), options, providers=["CPUExecutionProvider"]
+    )
+
+
+class OnnxModel:
+    r"""An MI-HGNN exported to ONNX and run by ONNX Runtime, called like the model itself.
+
+    ``OnnxModel(model)(x)`` takes the model's input (node type -> ``[1, n_t, F_t]``, torch
+    tensors) and returns its output ``[1, n_feet, n_y]`` as a torch tensor, from the one-sample
+    export (``single=True``) by default. It carries ``graph``, ``in_channels`` and
+    ``out_channels``, so :class:`~morphgnn.realtime.StreamingEstimator` accepts it in place of
+    the model. The weights are a snapshot: export again after changing them.
+
+    Args:
+        model (MIHGNN): the network (on the CPU, float32).
+        path (str or PathLike, optional): where to write the ``.onnx`` file (default: ``None``,
+            a temporary file, removed once the session holds the model).
+        single (bool, optional): export the one-sample kernel (default: ``True``); ``False``
+            exports the batched network (any batch size).
+        threads (int, optional): ONNX Runtime intra-op threads (default: ``1``).
+        plan (str, optional): engine partition, see :class:`FrozenMIHGNN`.
+    """
+
+    input_format = "graph"
+
+    def __init__(
+        self,
+        model: nn.Module,
+        path: str | os.PathLike[str] | None = None,
+        single: bool = True,
+        threads: int = 1,
+        plan: str | None = None,
+    ) -> None:
+        import tempfile
+
+        p = next(model.parameters())
+        if p.device.type != "cpu" or p.dtype != torch.float32:
+            raise ModelError(
+                f"OnnxModel: the model must be float32 on the CPU, found {p.dtype} on {p.device}; "
+                "call model.float().cpu() first"
+            )
+        self.graph, self.in_channels = model.graph, dict(model.in_channels)
+        self.out_channels, self.single = model.out_channels, bool(single)
+        self.types = tuple(model.in_channels)
+        if path is None:
+            with tempfile.TemporaryDirectory() as tmp:
+                file = os.path.join(tmp, "model.onnx")
+                to_onnx(model, file, plan=plan, single=single)
+                self.session = onnx_session(file, threads)
+        else:
+            to_onnx(model, path, plan=plan, single=single)
+            self.session = onnx_session(path, threads)
+        self._outputs = [self.session.get_outputs()[0].name]
+        if self.single:  # inputs and output bound once to buffers: no allocation per call
+            import numpy as np
+
+            self._binding = self.session.io_binding()
+            self._inputs = {}
+            g = model.graph
+            for t in self.types:
+                buf = np.zeros((g.num_nodes_of(t), self.in_channels[t]), dtype=np.float32)
+                self._binding.bind_cpu_input(t, buf)
+                self._inputs[t] = torch.from_numpy(buf)[None]  # [1, n, F] view of the buffer
+            out = np.zeros((len(g.feet), self.out_channels), dtype=np.float32)
+            self._binding.bind_output(
+                self._outputs[0], "cpu", 0, np.float32, list(out.shape), out.ctypes.data
+            )
+            self._out = torch.from_numpy(out)[None]  # the torch views keep the buffers alive
+
+    def __call__(self, x: Mapping[str, Tensor]) -> Tensor:
+        if not isinstance(x, Mapping):
+            raise ModelError(
+                f"OnnxModel expects a dict node type -> tensor, found {type(x).__name__}"
+            )
+        if not self.single:
+            return self._run_batch(x)
+        for t in self.types:
+            v = x.get(t)
+            if v is None:
+                raise ModelError(f"OnnxModel: no input for node type '{t}'")
+            target = self._inputs[t]
+            if v.shape != target.shape:
+                raise ModelError(
+                    f"OnnxModel: input '{t}' must be {list(target.shape)}, found "
+                    f"{list(v.shape)}; use OnnxModel(model, single=False) for batches"
+                )
+            target.copy_(v)
+        self.session.run_with_iobinding(self._binding)
+        return self._out.clone()
+
+    def _run_batch(self, x: Mapping[str, Tensor]) -> Tensor:
+        feed = {}
+        for t in self.types:
+            v = x.get(t)
+            if v is None:
+                raise ModelError(f"OnnxModel: no input for node type '{t}'")
+            feed[t] = v.detach().to(torch.float32).contiguous().numpy()
+        (y,) = self.session.run(self._outputs, feed)
+        return torch.from_numpy(y)
+
+    @property
+    def dtype(self) -> torch.dtype:
+        return torch.float32
+
+    def __repr__(self) -> str:
+        return f"OnnxModel(robot={self.graph.robot!r}, single={self.single})"

@@ -22,6 +22,7 @@ from typing import Any, Mapping, NamedTuple
 import torch
 from torch import Tensor, nn
 
+from .data.normalize import window_zscore
 from .errors import ModelError
 
 __all__ = ["StreamingEstimator", "StreamLayout", "layout_from_sensor_map"]
@@ -98,6 +99,10 @@ class StreamingEstimator(nn.Module):
         task (str, optional): ``"contact"`` (softmax of 2 logits per foot, probability of
             contact) or ``"grf"`` (the model's output per foot) (default: ``"contact"``).
         num_columns (int, optional): length of a raw sample (default: from ``layout``).
+        runtime (str, optional): ``"torch"`` to call ``model`` as given, or ``"onnxruntime"``
+            to export it once (one-sample kernel) and run it in ONNX Runtime on one thread
+            (:class:`~morphgnn.export.OnnxModel`; needs ``pip install 'morphgnn[onnx]'``)
+            (default: ``"torch"``).
 
     Shapes:
         - **input sample:** :math:`(k,)`
@@ -113,8 +118,13 @@ class StreamingEstimator(nn.Module):
         normalize: str | None = "window",
         task: str = "contact",
         num_columns: int | None = None,
+        runtime: str = "torch",
     ) -> None:
         super().__init__()
+        if runtime not in ("torch", "onnxruntime"):
+            raise ModelError(
+                f"StreamingEstimator: runtime must be 'torch' or 'onnxruntime', not {runtime!r}"
+            )
         if normalize not in ("window", None, "none"):
             raise ModelError(
                 f"StreamingEstimator: normalize must be 'window' or None, not {normalize!r}"
@@ -125,27 +135,33 @@ class StreamingEstimator(nn.Module):
             raise ModelError(
                 f"StreamingEstimator: history must be a positive integer, not {history!r}"
             )
-        self.model = model
+        if runtime == "onnxruntime":
+            from .export import OnnxModel
+
+            model = OnnxModel(model)
+        self.model, self.runtime = model, runtime
         self.history, self.task = int(history), task
         self.normalize = normalize == "window"
         lay = _as_layout(layout, num_columns)
         self.num_columns = lay.num_columns
         self._check_layout(lay)
-        p = next(model.parameters())
+        dtype, device = _dtype_device(model)
         self.types = tuple(lay.columns)
         const_values: list[float] = []
         index = {t: self._index(lay, t, const_values) for t in self.types}
-        for t in self.types:
-            self.register_buffer(f"_index_{self.types.index(t)}", index[t], persistent=False)
+        self._sizes = [(index[t].shape[0], index[t].shape[1]) for t in self.types]
         self.register_buffer(
-            "_constants", torch.tensor(const_values, dtype=p.dtype), persistent=False
+            "_gather", torch.cat([index[t].reshape(-1) for t in self.types]), persistent=False
+        )
+        self.register_buffer(
+            "_constants", torch.tensor(const_values, dtype=dtype), persistent=False
         )
         self.register_buffer(
             "_buffer",
-            torch.zeros(2 * self.history, self.num_columns, dtype=p.dtype),
+            torch.zeros(2 * self.history, self.num_columns, dtype=dtype),
             persistent=False,
         )
-        self.to(p.device)
+        self.to(device)
         self.reset()
 
     # -- set-up -------------------------------------------------------------------------------
@@ -218,16 +234,16 @@ class StreamingEstimator(nn.Module):
 
     def push(self, sample: Any) -> None:
         """Append one raw sample ``[k]`` to the window without running the model."""
-        s = torch.as_tensor(sample, dtype=self._buffer.dtype, device=self._buffer.device).reshape(
-            -1
-        )
+        buf = self._buffers["_buffer"]
+        s = torch.as_tensor(sample, dtype=buf.dtype, device=buf.device)
         if s.numel() != self.num_columns:
             raise ModelError(
                 f"StreamingEstimator: a sample must have {self.num_columns} values, found {s.numel()}"
             )
+        s = s.reshape(-1)
         p, h = self._pos, self.history
-        self._buffer[p] = s
-        self._buffer[p + h] = s
+        buf[p].copy_(s)
+        buf[p + h].copy_(s)
         self._pos = (p + 1) % h
         self._count += 1
 
@@ -239,17 +255,17 @@ class StreamingEstimator(nn.Module):
         """Node features of the current window: node type -> ``[1, n, F]``."""
         w = self.window()
         if self.normalize:
-            w = _zscore(w)
-        flat = w.reshape(-1)
-        if self._constants.numel():
-            flat = torch.cat([flat, self._constants])
-        out = {}
-        for i, t in enumerate(self.types):
-            idx = self._buffers[f"_index_{i}"]
-            out[t] = flat.index_select(0, idx.reshape(-1)).view(1, idx.shape[0], idx.shape[1])
+            w = window_zscore(w, dim=0)
+        flat, consts = w.reshape(-1), self._buffers["_constants"]
+        if consts.numel():
+            flat = torch.cat([flat, consts])
+        values, out, start = flat.index_select(0, self._buffers["_gather"]), {}, 0
+        for t, (n, f) in zip(self.types, self._sizes):
+            out[t] = values.narrow(0, start, n * f).view(1, n, f)
+            start += n * f
         return out
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def step(self, sample: Any) -> Tensor | None:
         """Feed one raw sample ``[k]``; return the per-foot estimate, or ``None`` until ready."""
         self.push(sample)
@@ -267,21 +283,14 @@ class StreamingEstimator(nn.Module):
     def extra_repr(self) -> str:
         return (
             f"history={self.history}, columns={self.num_columns}, task={self.task!r}, "
-            f"normalize={'window' if self.normalize else None}"
+            f"normalize={'window' if self.normalize else None}, runtime={self.runtime!r}"
         )
 
 
-def _zscore(w: Tensor) -> Tensor:
-    """Z-score each column of ``w`` ``[H, k]`` (Bessel-corrected std; a constant column gives 0).
-
-    Works on differences to the first step: a constant column is then exactly zero, so its
-    standard deviation is exactly zero and it maps to 0.
-    """
-    h = w.shape[0]
-    if h < 2:
-        return torch.zeros_like(w)
-    d = w - w[0]
-    d -= d.mean(dim=0)
-    norm = torch.linalg.vector_norm(d, dim=0)
-    scale = torch.where(norm == 0, 0.0, (h - 1) ** 0.5 / norm)
-    return d.mul_(scale)
+def _dtype_device(model: Any) -> tuple[torch.dtype, torch.device]:
+    """The dtype and device of ``model``'s inputs: its parameters', else its ``dtype`` on the CPU."""
+    params = getattr(model, "parameters", None)
+    p = next(iter(params()), None) if callable(params) else None
+    if p is not None:
+        return p.dtype, p.device
+    return getattr(model, "dtype", torch.float32), torch.device("cpu")

@@ -9,7 +9,7 @@ import torch
 
 import morphgnn
 from morphgnn.errors import ModelError
-from morphgnn.export import FrozenMIHGNN, example_input, to_onnx, to_torchscript
+from morphgnn.export import FrozenMIHGNN, OnnxModel, example_input, to_onnx, to_torchscript
 from morphgnn.models import MIHGNN
 
 
@@ -76,3 +76,54 @@ def test_onnx_session_missing_gives_install_hint(monkeypatch):
 def test_unknown_plan(model):
     with pytest.raises(ModelError, match="plan must be one of"):
         FrozenMIHGNN(model, "medium")
+    with pytest.raises(ModelError, match="dense needs single=True"):
+        FrozenMIHGNN(model, "dense")
+
+
+@pytest.mark.filterwarnings("ignore:`torch.jit.load` is deprecated:DeprecationWarning")
+@pytest.mark.parametrize("plan", ["coarse", "fine", "dense"])
+def test_single_sample_exports_match_eager(model, plan, tmp_path):
+    x = example_input(model, 1)
+    xs = [x[t][0] for t in model.graph.types]  # one sample, no batch axis
+    with torch.no_grad():
+        ref = model(x)[0]
+        assert close(FrozenMIHGNN(model, plan, single=True)(*xs), ref)
+    to_torchscript(model, tmp_path / "one.pt", plan=plan, single=True)
+    with torch.no_grad():
+        assert close(torch.jit.load(str(tmp_path / "one.pt"))(*xs), ref)
+    pytest.importorskip("onnx")
+    pytest.importorskip("onnxruntime")
+    path = to_onnx(model, tmp_path / "one.onnx", plan=plan, single=True)
+    from morphgnn.export import onnx_session
+
+    session = onnx_session(path, threads=1)
+    assert session.get_inputs()[0].shape == list(xs[0].shape)
+    (y,) = session.run(None, {t: v[0].numpy() for t, v in x.items()})
+    assert close(y, ref)
+
+
+def test_single_sample_export_needs_a_batch_of_one(model, tmp_path):
+    with pytest.raises(ModelError, match="batch size 1, found 3"):
+        to_torchscript(model, example=example_input(model, 3), single=True)
+
+
+def test_onnx_model_is_called_like_the_model(model, tmp_path):
+    pytest.importorskip("onnx")
+    pytest.importorskip("onnxruntime")
+    one = OnnxModel(model)
+    x = example_input(model, 1)
+    with torch.no_grad():
+        assert close(one(x), model(x))
+    assert one.graph is model.graph and one.in_channels == model.in_channels
+    with pytest.raises(ModelError, match=r"must be \[1, .*found \[4, "):
+        one(example_input(model, 4))
+    y = one(x)
+    assert not torch.equal(one(example_input(model, 1)), y)  # results are not overwritten
+    with pytest.raises(ModelError, match="no input for node type"):
+        one({})
+    many = OnnxModel(model, tmp_path / "many.onnx", single=False)
+    x = example_input(model, 6)
+    with torch.no_grad():
+        assert close(many(x), model(x)) and (tmp_path / "many.onnx").is_file()
+    with pytest.raises(ModelError, match="float32 on the CPU"):
+        OnnxModel(MIHGNN(model.graph, model.in_channels, 4, 1).double())

@@ -94,3 +94,21 @@ def test_errors(graph):
     est = StreamingEstimator(grf, lay, H, task="contact")
     with pytest.raises(ModelError, match="2 logits per foot"):
         stream(est, torch.randn(H, lay.num_columns))
+
+
+def test_onnxruntime_runtime_gives_the_torch_estimates(graph):
+    pytest.importorskip("onnx")
+    pytest.importorskip("onnxruntime")
+    smap = standard_contact()
+    layout = layout_from_sensor_map(smap, graph)
+    torch.manual_seed(1)
+    model = MIHGNN(graph, smap.bind(graph).node_feature_sizes(H), 16, 3).eval()
+    ours = StreamingEstimator(model, layout, H)
+    ort = StreamingEstimator(model, layout, H, runtime="onnxruntime")
+    assert "runtime='onnxruntime'" in repr(ort) and not list(ort.parameters())
+    x = torch.randn(2 * H, layout.num_columns)
+    a, b = stream(ours, x), stream(ort, x)
+    assert b[H - 2] is None
+    assert torch.allclose(torch.stack(b[H - 1 :]), torch.stack(a[H - 1 :]), rtol=1e-5, atol=1e-6)
+    with pytest.raises(ModelError, match="runtime must be"):
+        StreamingEstimator(model, layout, H, runtime="tensorrt")
