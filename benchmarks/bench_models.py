@@ -13,9 +13,12 @@ inputs base 900 / joint 300 / foot 900, float32, batch 30, Adam lr 1e-4):
 (b) model only, forward + backward at batch 30 (inputs prepared beforehand).
 (c) inference at a large batch, samples/s and GFLOP/s, beside the float32 matmul peak measured
     in the same run.
-(d) single-sample latency on one thread, p50 / p99: the contact model, the small ablation
-    model (L=4, h=25), the streaming estimator's step, and the PyG model.
-(e) the GEMM floor of a training step: only its matrix products, on random data.
+(d) single-sample latency on one thread, p50 / p99: the contact model and the small ablation
+    model (L=4, h=25) in eager PyTorch and as the one-sample ONNX export in ONNX Runtime
+    (when ``onnxruntime`` is installed), the streaming estimator's step with either runtime,
+    and the PyG model.
+(e) the floor of a training step: its GEMMs alone on random data, the Adam step alone and the
+    data preparation alone.
 
 Fast and PyG measurements alternate within every repeat; the report gives medians over repeats.
 """
@@ -23,6 +26,7 @@ Fast and PyG measurements alternate within every repeat; the report gives median
 from __future__ import annotations
 
 import argparse
+import gc
 import os
 import platform
 import statistics
@@ -189,13 +193,16 @@ def gemm_floor(s: Setup, steps: int) -> float:
     """Samples/s if a training step at batch 30 did nothing but its GEMMs (fine plan).
 
     Runs the forward GEMM and the two backward GEMMs (input and weight gradients) of every
-    group of every layer, and the encoders' forward and weight-gradient GEMMs, on random data.
+    group of every layer (only the nodes each layer computes), and the encoders' forward and
+    weight-gradient GEMMs, on random data.
     """
     m, h = s.model, s.model.hidden_channels
-    shapes = [(len(g.nodes) * BATCH, (1 + len(g.slots)) * h) for g in m.plans["fine"].groups]
     layers = [
-        [(torch.randn(r, k), torch.randn(k, h), torch.randn(r, h)) for r, k in shapes]
-        for _ in range(m.num_layers)
+        [
+            (torch.randn(r, k), torch.randn(k, h), torch.randn(r, h))
+            for r, k in ((len(g.nodes) * BATCH, (1 + len(g.slots)) * h) for g in lp.groups)
+        ]
+        for lp in m.plans["fine"].layers
     ]
     enc = [
         (torch.randn(BATCH * s.graph.num_nodes_of(t), c), torch.randn(c, h))
@@ -208,6 +215,30 @@ def gemm_floor(s: Setup, steps: int) -> float:
                 torch.mm(u, w), torch.mm(dz, w.t()), torch.mm(u.t(), dz)
         for x, w in enc:
             torch.mm(x.t(), torch.mm(x, w))
+
+    return _rate(step, steps, BATCH)
+
+
+def adam_rate(s: Setup, steps: int) -> float:
+    """Samples/s if a training step did nothing but the Adam update (gradients given)."""
+    params = [torch.nn.Parameter(p.detach().clone()) for p in s.model.parameters()]
+    for p in params:
+        p.grad = torch.randn_like(p)
+    opt = torch.optim.Adam(params, lr=1e-4, fused=True)
+    return _rate(opt.step, steps, BATCH)
+
+
+def data_rate(s: Setup, steps: int) -> float:
+    """Samples/s of the fast path's data preparation alone (window gather + node features)."""
+    loader = s.windows.loader(BATCH, shuffle=True, drop_last=True)
+    it = [iter(loader)]
+
+    def step() -> None:
+        try:
+            s.features(next(it[0]))
+        except StopIteration:
+            it[0] = iter(loader)
+            s.features(next(it[0]))
 
     return _rate(step, steps, BATCH)
 
@@ -234,20 +265,27 @@ def inference(s: Setup, batch: int, pyg_batch: int) -> tuple[float, float]:
 
 # -- (d) latency ------------------------------------------------------------------------------
 def latency(fn: Callable[[], object], iters: int) -> tuple[float, float]:
-    """(p50, p99) in ms of ``fn`` over ``iters`` calls."""
+    """(p50, p99) in ms of ``fn`` over ``iters`` calls (garbage collection off while timing, as
+    in :mod:`timeit` and as a real-time loop would run)."""
     for _ in range(max(10, iters // 10)):
         fn()
     times = []
-    for _ in range(iters):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
+    gc.collect()
+    gc.disable()
+    try:
+        for _ in range(iters):
+            start = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - start)
+    finally:
+        gc.enable()
     times.sort()
     return 1e3 * times[len(times) // 2], 1e3 * times[min(len(times) - 1, int(0.99 * len(times)))]
 
 
-def latencies(s: Setup, iters: int) -> dict[str, tuple[float, float]]:
-    """Single-sample latencies on one thread (the thread count is restored afterwards)."""
+def latencies(s: Setup, iters: int, repeats: int) -> dict[str, tuple[float, float, float]]:
+    """Single-sample latencies on one thread: per row ``(p50, p99, worst p99)`` in ms, the
+    first two medians over ``repeats`` runs of ``iters`` calls (rows alternate within a run)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
@@ -255,27 +293,70 @@ def latencies(s: Setup, iters: int) -> dict[str, tuple[float, float]]:
         small = MIHGNN(g, s.model.in_channels, hidden_channels=25, num_layers=4).eval()
         x1 = {t: torch.randn(1, g.num_nodes_of(t), c) for t, c in s.model.in_channels.items()}
         xp = hetero_batch(g, x1)
-        est = StreamingEstimator(s.model, layout_from_sensor_map(s.sensor_map, g), HISTORY)
+        layout = layout_from_sensor_map(s.sensor_map, g)
         rows = s.store.x
-        for t in range(HISTORY):
-            est.push(rows[t])
-        counter = [HISTORY]
 
-        def stream() -> None:
-            est.step(rows[counter[0] % len(rows)])
-            counter[0] += 1
+        def streamer(runtime: str) -> Callable[[], None]:
+            est = StreamingEstimator(s.model, layout, HISTORY, runtime=runtime)
+            for t in range(HISTORY):
+                est.push(rows[t])
+            counter = [HISTORY]
 
-        out = {}
-        with torch.inference_mode():
-            out["MI-HGNN contact (h=128, L=8), fast"] = latency(lambda: s.model(x1), iters)
-            out["MI-HGNN small (h=25, L=4), fast"] = latency(lambda: small(x1), iters)
-            out["StreamingEstimator.step (contact model)"] = latency(stream, iters)
-            out["MI-HGNN contact, PyG (HeteroData of 1)"] = latency(
-                lambda: s.pyg.predict(xp), max(50, iters // 10)
+            def stream() -> None:
+                est.step(rows[counter[0] % len(rows)])
+                counter[0] += 1
+
+            return stream
+
+        def inference(fn: Callable[[], object]) -> Callable[[], object]:
+            def run() -> object:
+                with torch.inference_mode():
+                    return fn()
+
+            return run
+
+        calls: dict[str, tuple[Callable[[], object], int]] = {
+            "MI-HGNN contact (h=128, L=8), eager": (inference(lambda: s.model(x1)), iters),
+            "MI-HGNN small (h=25, L=4), eager": (inference(lambda: small(x1)), iters),
+            "StreamingEstimator.step (contact model), eager": (streamer("torch"), iters),
+        }
+        if _onnx_available():
+            from morphgnn.export import OnnxModel
+
+            for name, model in (("contact (h=128, L=8)", s.model), ("small (h=25, L=4)", small)):
+                one = OnnxModel(model)
+                calls[f"MI-HGNN {name}, ONNX Runtime"] = (lambda o=one: o(x1), iters)
+            calls["StreamingEstimator.step (contact model), ONNX Runtime"] = (
+                streamer("onnxruntime"),
+                iters,
             )
-        return out
+        calls["MI-HGNN contact, PyG (HeteroData of 1)"] = (
+            inference(lambda: s.pyg.predict(xp)),
+            max(50, iters // 10),
+        )
+        runs: dict[str, list[tuple[float, float]]] = {name: [] for name in calls}
+        for _ in range(repeats):
+            for name, (fn, n) in calls.items():
+                runs[name].append(latency(fn, n))
+        return {
+            name: (
+                statistics.median(r[0] for r in v),
+                statistics.median(r[1] for r in v),
+                max(r[1] for r in v),
+            )
+            for name, v in runs.items()
+        }
     finally:
         torch.set_num_threads(threads)
+
+
+def _onnx_available() -> bool:
+    try:
+        import onnx  # noqa: F401
+        import onnxruntime  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 # -- report -----------------------------------------------------------------------------------
@@ -287,6 +368,8 @@ def run(repeats: int = 5, quick: bool = False) -> dict:
         k: []
         for k in (
             "gemm_floor",
+            "adam",
+            "data",
             "train_fast",
             "train_pyg",
             "model_fast",
@@ -307,6 +390,8 @@ def run(repeats: int = 5, quick: bool = False) -> dict:
         res["model_fast"].append(fast)
         res["model_pyg"].append(pyg)
         res["gemm_floor"].append(gemm_floor(s, max(4, int(40 * scale))))
+        res["adam"].append(adam_rate(s, max(4, int(40 * scale))))
+        res["data"].append(data_rate(s, max(4, int(40 * scale))))
         res["peak"].append(matmul_peak(1024 if quick else 3072))
         fast, pyg = inference(s, big, big // 8)
         res["inf_fast"].append(fast)
@@ -318,15 +403,32 @@ def run(repeats: int = 5, quick: bool = False) -> dict:
     tensors = [w for w, _ in enc + dec] + [w for fused in layers for w, _ in fused]
     out["weight_mb"] = sum(t.numel() * t.element_size() for t in tensors) / 2**20
     out["peak_max"] = max(res["peak"])
-    out["flops"] = {p: s.model.flops_per_sample(p) for p in ("fine", "minimal")}
-    out["latency"] = latencies(s, 200 if quick else 2000)
+    out["flops"] = {p: s.model.flops_per_sample(p) for p in ("fine", "minimal", "full")}
+    out["latency"] = latencies(s, 200 if quick else 2000, 2 if quick else repeats)
+    out["repeats"] = repeats
     out["batch"] = big
     out["threads"] = torch.get_num_threads()
     return out
 
 
+def _best(lat: dict, prefix: str) -> tuple[str, float, float]:
+    """The runtime with the lowest p99 among the rows starting with ``prefix``."""
+    rows = [(k, *v) for k, v in lat.items() if k.startswith(prefix)]
+    name, p50, p99, _ = min(rows, key=lambda r: r[2])
+    return name.split(", ")[-1], p50, p99
+
+
+def _runtimes(lat: dict, prefix: str) -> str:
+    return "; ".join(
+        f"{k.split(', ')[-1]} {v[1]:.3f} (p50 {v[0]:.3f}, worst p99 {v[2]:.3f})"
+        for k, v in lat.items()
+        if k.startswith(prefix)
+    )
+
+
 def report(r: dict, command: str) -> str:
     gf = {p: r["inf_fast"] * f / 1e9 for p, f in r["flops"].items()}
+    floor = 1 / (1 / r["gemm_floor"] + 1 / r["adam"] + 1 / r["data"])
     lines = [
         "# Performance",
         "",
@@ -349,70 +451,81 @@ def report(r: dict, command: str) -> str:
         f"| (c) inference, batch {r['batch']} (PyG {r['batch'] // 8}), samples/s | "
         f"{r['inf_fast']:.0f} | {r['inf_pyg']:.0f} | {r['inf_fast'] / r['inf_pyg']:.1f}x |",
         "",
-        f"(a, b) for scale: the GEMMs of one training step alone (forward, input and weight "
-        f"gradients, batch 30) run at {r['gemm_floor']:.0f} samples/s on this machine, an upper "
-        "bound for any implementation of these multiply-adds in float32.",
+        "(e) the floor of a training step at batch 30, each part alone, samples/s: its GEMMs "
+        f"(forward, input and weight gradients) {r['gemm_floor']:.0f}, the fused Adam step "
+        f"{r['adam']:.0f}, the data preparation {r['data']:.0f}; together {floor:.0f} "
+        f"samples/s, {floor / r['train_pyg']:.1f}x the PyG path's end-to-end rate. No "
+        "float32 implementation of this step can beat that sum on this machine.",
         "",
         f"(c) achieved: {gf['fine']:.0f} GFLOP/s counting the FLOPs the engine runs "
         f"({r['flops']['fine'] / 1e6:.1f} MFLOP per sample, gathers included), {gf['minimal']:.0f} "
-        f"GFLOP/s counting only the multiply-adds of eq. 4-5 ({r['flops']['minimal'] / 1e6:.1f} "
-        f"MFLOP); float32 matmul peak {r['peak']:.0f} GFLOP/s (median of the runs interleaved "
-        f"with (c); max {r['peak_max']:.0f}): {100 * gf['fine'] / r['peak']:.0f}% / "
-        f"{100 * gf['minimal'] / r['peak']:.0f}% of the median peak, "
-        f"{100 * gf['fine'] / r['peak_max']:.0f}% / {100 * gf['minimal'] / r['peak_max']:.0f}% of "
-        "the max.",
+        "GFLOP/s counting only the multiply-adds the feet's outputs need "
+        f"({r['flops']['minimal'] / 1e6:.1f} MFLOP; eq. 4-5 at every node of every layer would "
+        f"be {r['flops']['full'] / 1e6:.1f}); float32 matmul peak {r['peak']:.0f} GFLOP/s "
+        f"(median of the runs interleaved with (c); max {r['peak_max']:.0f}): "
+        f"{100 * gf['fine'] / r['peak']:.0f}% / {100 * gf['minimal'] / r['peak']:.0f}% of the "
+        f"median peak, {100 * gf['fine'] / r['peak_max']:.0f}% / "
+        f"{100 * gf['minimal'] / r['peak_max']:.0f}% of the max.",
         "",
-        "(d) single-sample latency, one thread:",
+        "(d) single-sample latency, one thread (eager: `model(x)` in `torch.inference_mode()`; "
+        "ONNX Runtime: `morphgnn.export.OnnxModel(model)`, the one-sample export run on one "
+        f"thread, called with the same torch tensors). Each row: {r['repeats']} runs of 2000 "
+        "calls (the rows alternate within a run); p50 and p99 are medians over the runs, the "
+        "last column the worst run's p99:",
         "",
-        "| model | p50 ms | p99 ms |",
-        "|---|---|---|",
+        "| model | p50 ms | p99 ms | worst p99 ms |",
+        "|---|---|---|---|",
     ]
-    for name, (p50, p99) in r["latency"].items():
-        lines.append(f"| {name} | {p50:.3f} | {p99:.3f} |")
-    lat = list(r["latency"].values())
+    for name, (p50, p99, worst) in r["latency"].items():
+        lines.append(f"| {name} | {p50:.3f} | {p99:.3f} | {worst:.3f} |")
+    lat = r["latency"]
+    big, small = _best(lat, "MI-HGNN contact (h=128"), _best(lat, "MI-HGNN small")
     frac = gf["fine"] / r["peak"]
     ratio = r["train_fast"] / r["train_pyg"]
     lines += [
         "",
         "## Targets",
         "",
-        "| target | measured | met |",
+        "| target | measured p99 ms (median of runs) | met |",
         "|---|---|---|",
-        f"| contact model, one sample, p99 < 0.5 ms | {lat[0][1]:.3f} ms (p50 {lat[0][0]:.3f}) "
-        f"| {_yes(lat[0][1] < 0.5)} |",
-        f"| L=4, h=25 model, one sample, p99 < 0.1 ms | {lat[1][1]:.3f} ms (p50 {lat[1][0]:.3f}) "
-        f"| {_yes(lat[1][1] < 0.1)} |",
+        f"| contact model, one sample, p99 < 0.5 ms | {_runtimes(lat, 'MI-HGNN contact (h=128')} "
+        f"| {_yes(big[2] < 0.5)}" + (f" ({big[0]})" if big[2] < 0.5 else "") + " |",
+        f"| L=4, h=25 model, one sample, p99 < 0.1 ms | {_runtimes(lat, 'MI-HGNN small')} "
+        f"| {_yes(small[2] < 0.1)}" + (f" ({small[0]})" if small[2] < 0.1 else "") + " |",
         f"| large-batch inference >= 50% of the matmul peak | {100 * frac:.0f}% of the median "
         f"peak, {100 * gf['fine'] / r['peak_max']:.0f}% of the max "
         f"({100 * gf['minimal'] / r['peak']:.0f}% / {100 * gf['minimal'] / r['peak_max']:.0f}% "
-        f"counting eq. 4-5 only) | {_yes(frac >= 0.5)} |",
-        f"| end-to-end training >= 10x the PyG path | {ratio:.1f}x | {_yes(ratio >= 10)} |",
+        f"counting only the needed multiply-adds) | {_yes(frac >= 0.5)} |",
+        f"| end-to-end training >= 10x the PyG path | {ratio:.1f}x (floor (e): "
+        f"{floor / r['train_pyg']:.1f}x) | {_yes(ratio >= 10)} |",
         "",
         f"Load average when the run started: {r['load_start']}. The machine is shared; other "
         "processes inflate the tails (p99) most.",
         "",
-        "Why the remaining gaps:",
+        "Notes:",
         "",
-        f"- One sample of the contact model reads every weight once: {r['weight_mb']:.1f} MB of "
-        "float32 (encoders 1.1 MB, 0.5 MB per layer), more than a core's L2 cache, so every "
-        "call streams them from L3 (about 0.2 ms at the ~25 GB/s one core gets here when the "
-        "machine is quiet), and it runs about 90 small kernels (~2 us each): about 0.4 ms in "
-        "all, which leaves little margin under 0.5 ms for the tail; the p99 follows the memory "
-        "traffic and scheduling of the other processes. The small model is bound by its ~25 "
-        "kernel launches alone.",
-        f"- Training: a step doing nothing but its GEMMs reaches {r['gemm_floor']:.0f} "
-        f"samples/s at batch 30 here, {r['gemm_floor'] / r['train_pyg']:.1f}x the PyG path's "
-        "end-to-end rate"
+        f"- One sample of the contact model reads every weight once ({r['weight_mb']:.1f} MB of "
+        "float32, more than a core's 2 MB L2 cache), so every call streams them from L3 at the "
+        "~25 GB/s one core gets here: about 0.2 ms before any arithmetic. Eager PyTorch adds "
+        "its per-operator cost (about 80 operators, 0.5-3 us each, plus the check that the "
+        "cached fused weights are current); ONNX Runtime runs the same one-sample graph with "
+        "less overhead per operator and faster small-matrix kernels.",
+        "- Every plan computes only the nodes within reach of a foot: in the last four of the "
+        "eight layers the quadruped needs 40, 28, 20 and 8 of the 42 products per sample, "
+        f"{100 * (1 - r['flops']['minimal'] / r['flops']['full']):.0f}% fewer FLOPs than eq. "
+        "4-5 at every node, with identical outputs.",
+        f"- Training: the floor (e) is {floor / r['train_pyg']:.1f}x the PyG path"
         + (
-            ", so 10x is out of reach on this CPU in float32 whatever the implementation."
-            if r["gemm_floor"] < 10 * r["train_pyg"]
-            else "."
+            ", so 10x is out of reach on this CPU in float32 whatever the implementation. "
+            if floor < 10 * r["train_pyg"]
+            else ". "
         )
-        + " The fast path halves the layer FLOPs of one `GraphConv` per edge type (42 instead "
-        "of 82 node products per layer for the quadruped) and removes the per-sample graph "
-        "building and collation; what it spends besides the GEMMs is small-kernel and autograd "
-        "overhead at batch 30 (about 170 kernels forward, 390 backward), data preparation and "
-        "the Adam step.",
+        + "The fast path trains through one autograd node with a hand-written backward "
+        "(`morphgnn.models.kernel`: node-major activations, one gather GEMM per layer, no "
+        "fused weights to build). Beyond the GEMM floor it spends its time on about 240 GEMM "
+        "calls of 128-wide blocks per step (each slot separately, where the floor multiplies "
+        "stacked blocks), their Python dispatch, the ReLU masks and bias sums, the Adam step "
+        "and the data preparation.",
     ]
     return "\n".join(lines) + "\n"
 

@@ -93,3 +93,15 @@ def test_fallback_to_autograd_allows_double_backward():
     (gx,) = torch.autograd.grad(model(x).square().sum(), [x["joint"]], create_graph=True)
     gx.square().sum().backward()
     assert model.encoders["joint"].weight.grad is not None
+
+
+def test_one_sample_with_gradients_reaches_every_parameter():
+    g = GRAPHS["quadruped"]()
+    model = MIHGNN(g, {"base": 3, "joint": 2, "foot": 2}, 8, 5, 2)
+    x = {t: torch.randn(1, g.num_nodes_of(t), c) for t, c in model.in_channels.items()}
+    model(x).square().sum().backward()  # the one-sample kernel under autograd
+    one = {k: p.grad.clone() for k, p in model.named_parameters()}
+    model.zero_grad(set_to_none=True)
+    model({t: v.expand(2, -1, -1) for t, v in x.items()}).square().sum().backward()
+    for k, p in model.named_parameters():
+        assert torch.allclose(2 * one[k], p.grad, rtol=1e-4, atol=1e-6), k
