@@ -299,6 +299,14 @@ class DensePlan(_Constants):
         return 4 + 3 * len(self.layers)
 
 
+def sum_tensors(tensors: Sequence[Tensor]) -> Tensor:
+    """The sum of one or more tensors (the first one itself if alone)."""
+    total = tensors[0]
+    for t in tensors[1:]:
+        total = total + t
+    return total
+
+
 def adjacency(graph: MorphologyGraph) -> dict[EdgeType, Tensor]:
     """``[n_dst, n_src]`` neighbour counts of every edge type."""
     out = {}

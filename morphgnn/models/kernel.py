@@ -30,7 +30,8 @@ import torch
 from torch import Tensor
 from torch.autograd.function import once_differentiable
 
-from .engine import Plan
+from ..errors import ModelError
+from .engine import Plan, sum_tensors
 
 __all__ = ["TrainingKernel", "parameter_layout"]
 
@@ -39,33 +40,28 @@ EdgeType = tuple[str, str, str]
 
 @dataclass(frozen=True)
 class _Block:
-    index: int  # position of the block among the layer's blocks (rows of U, in order)
-    weight: int  # parameter index of W_{s,2}; -1 for the root block
+    start: int  # first output row (node) of the block within the layer
+    size: int  # nodes in the block
+    weight: int  # parameter index of W_{R,2}; -1 for the node type's root block
 
 
 @dataclass(frozen=True)
-class _Group:
+class _Type:
     node_type: str
+    start: int  # first output row (node) of the type within the layer
     size: int
-    blocks: tuple[_Block, ...]
+    blocks: tuple[_Block, ...]  # the root block (all nodes), then one per run of a slot
 
 
 @dataclass(frozen=True)
 class _Layer:
-    gather: str  # buffer name of the slot-major gather matrix [R, N_in]
+    gather: str  # buffer name of the gather matrix [R, N_in], rows block after block
     outputs: int
-    groups: tuple[_Group, ...]
+    types: tuple[_Type, ...]
     roots: dict[str, tuple[int, ...]]  # node type -> parameter indices of its W_{R,1}
     biases: dict[str, tuple[int, ...]]  # node type -> parameter indices of its b_R
     unused: tuple[int, ...]  # parameter indices of this layer the feet cannot see
-
-    def block_sizes(self, batch: int) -> list[int]:
-        """Rows of each block of ``U`` viewed ``[R B, h]``."""
-        return [g.size * batch for g in self.groups for _ in g.blocks]
-
-    def group_sizes(self, batch: int) -> list[int]:
-        """Rows of each group's output viewed ``[N B, h]``."""
-        return [g.size * batch for g in self.groups]
+    sizes: tuple[int, ...]  # nodes per block, in order (rows of U per sample)
 
 
 def parameter_layout(model) -> list[Tensor]:
@@ -105,35 +101,60 @@ class TrainingKernel:
         for index, lp in enumerate(plan.layers):
             base = n_enc + index * per_layer
             pos = {et: base + 3 * k for k, et in enumerate(edge_types)}
-            perm, groups, start, nblocks, out = [], [], 0, 0, 0
-            used: set[int] = set()
-            for g, n in zip(lp.groups, lp.sizes):
-                k = 1 + len(g.slots)
-                perm += [start + i * k + s for s in range(k) for i in range(n)]
-                blocks = [_Block(nblocks, -1)] + [
-                    _Block(nblocks + 1 + s, pos[et] + 1) for s, et in enumerate(g.slots)
-                ]
-                groups.append(_Group(g.node_type, n, tuple(blocks)))
-                used.update(pos[et] + j for et in g.incoming for j in (0, 2))
-                used.update(b.weight for b in blocks[1:])
-                start, nblocks, out = start + n * k, nblocks + k, out + n
-            gather = plan.tensors[lp.stack][torch.tensor(perm, dtype=torch.long)]
-            name = f"_kernel_{plan.name}_{index}"
-            self.tensors[name] = gather
-            incoming = {g.node_type: g.incoming for g in lp.groups}
-            layers.append(
-                _Layer(
-                    gather=name,
-                    outputs=out,
-                    groups=tuple(groups),
-                    roots={t: tuple(pos[et] for et in ets) for t, ets in incoming.items()},
-                    biases={t: tuple(pos[et] + 2 for et in ets) for t, ets in incoming.items()},
-                    unused=tuple(
-                        i for i in range(base, base + per_layer) if i not in used
-                    ),
-                )
-            )
+            layers.append(self._layer(plan, index, lp, pos, range(base, base + per_layer)))
         self.layers = tuple(layers)
+
+    def _layer(self, plan: Plan, index: int, lp, pos: dict, own: range) -> _Layer:
+        """One layer: per node type a root block over all its nodes, then for each incoming
+        edge type one block per run of consecutive groups that have that slot (for the
+        quadruped's joints: all 12 roots, the 4 hip abduction joints' base sums, the 12 joint
+        sums, the 4 knees' foot sums). The gather rows follow the blocks."""
+        # row of the plan's stacked gather for (group, node, slot); slot 0 is the node itself
+        first, start = [], 0
+        for g, n in zip(lp.groups, lp.sizes):
+            first.append(start)
+            start += n * (1 + len(g.slots))
+        order, types, used, out = [], [], set(), 0
+        for t in dict.fromkeys(g.node_type for g in lp.groups):
+            members = [k for k, g in enumerate(lp.groups) if g.node_type == t]
+            if members != list(range(members[0], members[0] + len(members))):
+                raise ModelError(f"TrainingKernel: the groups of node type '{t}' are not adjacent")
+            offsets, o = {}, out
+            for k in members:
+                offsets[k], o = o, o + lp.sizes[k]
+            blocks = [_Block(out, o - out, -1)]
+            order += [first[k] + i * (1 + len(lp.groups[k].slots)) for k in members
+                      for i in range(lp.sizes[k])]
+            incoming = lp.groups[members[0]].incoming
+            used.update(pos[et] + j for et in incoming for j in (0, 2))
+            for et in incoming:
+                run: list[int] = []
+                for k in members + [None]:
+                    if k is not None and et in lp.groups[k].slots:
+                        run.append(k)
+                        continue
+                    if run:
+                        rows = [first[m] + i * (1 + len(lp.groups[m].slots))
+                                + 1 + lp.groups[m].slots.index(et)
+                                for m in run for i in range(lp.sizes[m])]
+                        order += rows
+                        blocks.append(_Block(offsets[run[0]], len(rows), pos[et] + 1))
+                        used.add(pos[et] + 1)
+                        run = []
+            types.append(_Type(t, out, o - out, tuple(blocks)))
+            out = o
+        name = f"_kernel_{plan.name}_{index}"
+        self.tensors[name] = plan.tensors[lp.stack][torch.tensor(order, dtype=torch.long)]
+        incoming = {g.node_type: g.incoming for g in lp.groups}
+        return _Layer(
+            gather=name,
+            outputs=out,
+            types=tuple(types),
+            roots={t: tuple(pos[et] for et in ets) for t, ets in incoming.items()},
+            biases={t: tuple(pos[et] + 2 for et in ets) for t, ets in incoming.items()},
+            unused=tuple(i for i in own if i not in used),
+            sizes=tuple(b.size for ty in types for b in ty.blocks),
+        )
 
     def __call__(
         self,
@@ -144,17 +165,12 @@ class TrainingKernel:
     ) -> Tensor:
         """The network on a batch: ``[B, n_feet, n_y]`` (feet reordered by ``feet_index``)."""
         if len(params) != self.num_params:
-            raise ValueError(f"expected {self.num_params} parameters, got {len(params)}")
+            raise ModelError(
+                f"TrainingKernel: expected {self.num_params} parameters, got {len(params)}"
+            )
         gathers = [buf[layer.gather] for layer in self.layers]
         foot = buf[self.foot] if isinstance(self.foot, str) else None
         return _Network.apply(self, gathers, foot, feet_index, len(feats), *feats, *params)
-
-
-def _sum(tensors: list[Tensor]) -> Tensor:
-    total = tensors[0]
-    for t in tensors[1:]:
-        total = total + t
-    return total
 
 
 def _foot_rows(x: Tensor, kernel: TrainingKernel, foot: Tensor | None) -> Tensor:
@@ -184,16 +200,20 @@ class _Network(torch.autograd.Function):
         xs, us, roots = [x], [], []
         for layer, gather in zip(kernel.layers, gathers):
             u = torch.mm(gather, x.view(x.shape[0], -1))
-            ub = u.view(-1, h).split(layer.block_sizes(batch))
+            ub = u.view(-1, h).split([n * batch for n in layer.sizes])
             y = x.new_empty(layer.outputs, batch, h)
-            outs = y.view(-1, h).split(layer.group_sizes(batch))
-            root = {t: _sum([params[i] for i in ix]) for t, ix in layer.roots.items()}
-            bias = {t: _sum([params[i] for i in ix]) for t, ix in layer.biases.items()}
-            for g, out in zip(layer.groups, outs):
-                b0 = g.blocks[0].index
-                torch.addmm(bias[g.node_type], ub[b0], root[g.node_type].t(), out=out)
-                for blk in g.blocks[1:]:
-                    out.addmm_(ub[blk.index], params[blk.weight].t())
+            flat = y.view(-1, h)
+            root = {t: sum_tensors([params[i] for i in ix]) for t, ix in layer.roots.items()}
+            k = 0
+            for ty in layer.types:
+                bias = sum_tensors([params[i] for i in layer.biases[ty.node_type]])
+                out = flat[ty.start * batch : (ty.start + ty.size) * batch]
+                torch.addmm(bias, ub[k], root[ty.node_type].t(), out=out)
+                for blk in ty.blocks[1:]:
+                    k += 1
+                    rows = flat[blk.start * batch : (blk.start + blk.size) * batch]
+                    rows.addmm_(ub[k], params[blk.weight].t())
+                k += 1
             y.relu_()
             xs.append(y)
             us.append(u)
@@ -251,25 +271,25 @@ class _Network(torch.autograd.Function):
             layer, u, root = kernel.layers[index], us[index], ctx.roots[index]
             dz = torch.ops.aten.threshold_backward(dx, xs[index + 1], 0.0).view(-1, h)
             du = torch.empty_like(u)
-            sizes = layer.block_sizes(batch)
+            sizes = [n * batch for n in layer.sizes]
             ub, dub = u.view(-1, h).split(sizes), du.view(-1, h).split(sizes)
             groot: dict[str, Tensor] = {}
             gbias: dict[str, Tensor] = {}
-            for g, dzg in zip(layer.groups, dz.split(layer.group_sizes(batch))):
-                t = g.node_type
-                _accumulate(gbias, t, dzg.sum(0))
-                dzt = dzg.t()
-                for blk in g.blocks:
-                    k = blk.index
+            k = 0
+            for ty in layer.types:
+                t = ty.node_type
+                for blk in ty.blocks:
+                    dzb = dz[blk.start * batch : (blk.start + blk.size) * batch]
+                    w = root[t] if blk.weight < 0 else params[blk.weight]
+                    torch.mm(dzb, w, out=dub[k])
+                    gw = torch.mm(dzb.t(), ub[k])
                     if blk.weight < 0:
-                        torch.mm(dzg, root[t], out=dub[k])
-                        _accumulate_mm(groot, t, dzt, ub[k])
-                        continue
-                    torch.mm(dzg, params[blk.weight], out=dub[k])
-                    if grads[blk.weight] is None:
-                        grads[blk.weight] = torch.mm(dzt, ub[k])
+                        groot[t], gbias[t] = gw, dzb.sum(0)
+                    elif grads[blk.weight] is None:
+                        grads[blk.weight] = gw
                     else:
-                        grads[blk.weight].addmm_(dzt, ub[k])
+                        grads[blk.weight] += gw
+                    k += 1
             for t, ix in layer.roots.items():
                 for j, i in enumerate(ix):
                     grads[i] = groot[t] if j == 0 else groot[t].clone()
@@ -288,24 +308,10 @@ class _Network(torch.autograd.Function):
             flat = f.reshape(batch * n, f.shape[-1])
             grads[2 * i] = torch.mm(de.t(), flat)
             grads[2 * i + 1] = de.sum(0)
-            needs = ctx.needs_input_grad[5 + i]
+            needs = ctx.needs_input_grad[5 + i]  # after kernel, gathers, foot, index, n_feats
             feat_grads.append(torch.mm(de, params[2 * i]).view_as(f) if needs else None)
             start += n
         for i, g in enumerate(grads):  # layers without any group of a type (pruned away)
             if g is None:
                 grads[i] = torch.zeros_like(params[i])
         return (None, None, None, None, None, *feat_grads, *grads)
-
-
-def _accumulate(acc: dict, key: str, value: Tensor) -> None:
-    if key in acc:
-        acc[key] += value
-    else:
-        acc[key] = value
-
-
-def _accumulate_mm(acc: dict, key: str, at: Tensor, b: Tensor) -> None:
-    if key in acc:
-        acc[key].addmm_(at, b)
-    else:
-        acc[key] = torch.mm(at, b)

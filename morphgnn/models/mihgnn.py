@@ -23,6 +23,7 @@ from .engine import (
     run_batch,
     run_dense_single,
     run_single,
+    sum_tensors,
 )
 from .kernel import TrainingKernel, parameter_layout
 
@@ -84,8 +85,8 @@ class MIHGNNConv(nn.Module):
             if g.node_type not in root:
                 into = [self.edges[edge_key(et)] for et in g.incoming]
                 root[g.node_type] = (
-                    _sum([e.lin_root.weight for e in into]),
-                    _sum([e.lin_rel.bias for e in into]),
+                    sum_tensors([e.lin_root.weight for e in into]),
+                    sum_tensors([e.lin_rel.bias for e in into]),
                 )
             w_root, bias = root[g.node_type]
             blocks = [w_root] + [self.edges[edge_key(et)].lin_rel.weight for et in g.slots]
@@ -111,18 +112,11 @@ class MIHGNNConv(nn.Module):
         roots, biases = [], []
         for t in node_types:
             into = [self.edges[edge_key(et)] for et in self.edge_types if et[2] == t]
-            roots.append(_sum([e.lin_root.weight for e in into]))
-            biases.append(_sum([e.lin_rel.bias for e in into]))
+            roots.append(sum_tensors([e.lin_root.weight for e in into]))
+            biases.append(sum_tensors([e.lin_rel.bias for e in into]))
         rel = [self.edges[edge_key(et)].lin_rel.weight for et in self.edge_types]
         weight = torch.cat([w.t() for w in roots + rel], dim=1)
         return weight, torch.stack(biases).index_select(0, node_type_index)
-
-
-def _sum(tensors: list[Tensor]) -> Tensor:
-    total = tensors[0]
-    for t in tensors[1:]:
-        total = total + t
-    return total
 
 
 class MIHGNN(nn.Module):
