@@ -15,8 +15,9 @@ holding a one for the node itself and the neighbour counts per slot) is viewed a
 ``fine`` (nodes grouped by their slots: exactly the multiply-adds of eq. 5) and ``coarse`` (one
 group per type with every incoming edge type as a slot: fewer, larger kernels for tiny batches).
 A third plan, :class:`DensePlan`, runs a single sample of a small network in two matmuls per
-layer. The gathers of all groups run as one batched matmul by their stacked matrices (with
-gradients) or as one ``embedding_bag`` per group (without).
+layer. In :func:`run_batch` the gathers of all groups run as one batched matmul by their
+stacked matrices; inference on larger batches runs :func:`run_nodes` (node-major activations,
+one ``embedding_bag`` per group) and training the kernel of :mod:`morphgnn.models.kernel`.
 
 Only the decoded feet are outputs, so layer :math:`l` of :math:`L` needs only the nodes within
 :math:`L - l` hops of a foot (:func:`receptive_fields`): every plan computes those alone, which
@@ -43,6 +44,7 @@ __all__ = [
     "receptive_fields",
     "build_plans",
     "run_batch",
+    "run_nodes",
     "run_single",
     "run_dense_single",
     "bag_index",
@@ -382,20 +384,77 @@ def run_dense_single(
 
 
 # -- kernels ----------------------------------------------------------------------------------
-def bag_index(gather: Tensor, batch: int) -> tuple[Tensor, Tensor, Tensor | None]:
-    """``embedding_bag`` arguments computing ``gather @ X`` for ``batch`` samples at once.
+def bag_index(gather: Tensor, batch: int, nodes: int) -> tuple[Tensor, Tensor, Tensor | None]:
+    """``embedding_bag`` arguments computing one group's gather for ``batch`` samples at once,
+    node-major: activations ``X`` viewed ``[N * batch, h]`` (row ``j * batch + b``), one bag per
+    ``(node, sample, slot)`` in that order, so the result viewed ``[nodes * batch, (1 + S) h]``
+    is the group's GEMM input.
 
-    Returns the indices into ``X`` viewed ``[batch * N, h]``, the bag offsets (one bag per sample
-    and gather row) and the per-index weights (``None`` when every neighbour count is 1).
+    Args:
+        gather (Tensor): the group's ``[nodes (1 + S), N]`` gather (rows node-major, slot-minor).
+        batch (int): samples.
+        nodes (int): nodes of the group.
+
+    Returns the indices, the bag offsets and the per-index weights (``None`` when every
+    neighbour count is 1).
     """
+    k = gather.shape[0] // nodes
     rows, cols = gather.nonzero(as_tuple=True)
     values = gather[rows, cols]
-    starts = torch.searchsorted(rows, torch.arange(gather.shape[0], device=rows.device))
-    sample = torch.arange(batch, device=rows.device)[:, None]
-    index = (cols + sample * gather.shape[1]).reshape(-1)
-    offsets = (starts + sample * len(cols)).reshape(-1)
-    weights = None if bool((values == 1).all()) else values.repeat(batch)
-    return index, offsets, weights
+    sample = torch.arange(batch, device=rows.device)
+    bag = ((rows // k)[:, None] * batch + sample) * k + (rows % k)[:, None]
+    index = cols[:, None] * batch + sample
+    order = bag.reshape(-1).argsort(stable=True)
+    bag, index = bag.reshape(-1)[order], index.reshape(-1)[order]
+    counts = torch.bincount(bag, minlength=gather.shape[0] * batch)
+    offsets = counts.cumsum(0) - counts
+    if bool((values == 1).all()):
+        return index, offsets, None
+    return index, offsets, values[:, None].expand(-1, batch).reshape(-1)[order]
+
+
+def run_nodes(
+    feats: list[Tensor],
+    weights: tuple[list, list, list],
+    plan: Plan,
+    buf: Mapping[str, Tensor],
+    foot_sizes: Sequence[int],
+    feet_index: Tensor | None,
+    bags: Mapping[str, tuple],
+) -> Tensor:
+    r"""Inference on a batch with node-major activations (``[N, B, h]``): each group gathers with
+    one ``embedding_bag`` (``bags[(gather name, nodes)]``, from :func:`bag_index`) straight into
+    its GEMM input and writes its output rows in place, so no layer concatenates or copies.
+
+    Shapes:
+        - **output:** :math:`(B, n_\text{feet}, n_y)`
+    """
+    enc, layers, dec = weights
+    batch, h = feats[0].shape[0], enc[0][0].shape[1]
+    x = feats[0].new_empty(sum(f.shape[1] for f in feats), batch, h)
+    start = 0
+    for f, (w, b) in zip(feats, enc):
+        n = f.shape[1]
+        e = torch.addmm(b, f.reshape(batch * n, f.shape[-1]), w)
+        x[start : start + n].copy_(e.view(batch, n, h).transpose(0, 1))
+        start += n
+    x.relu_()
+    for lp, fused in zip(plan.layers, layers):
+        flat = x.view(-1, h)
+        y = x.new_empty(sum(lp.sizes), batch, h)
+        out, row = y.view(-1, h), 0
+        for name, n, (w, b) in zip(lp.gather, lp.sizes, fused):
+            u = _bag(flat, *bags[(name, n)]).view(n * batch, -1)
+            torch.addmm(b, u, w, out=out[row : row + n * batch])
+            row += n * batch
+        x = y.relu_()
+    feet, ys, start = _select(x, plan.foot, buf, 0), [], 0
+    for n, (w, b) in zip(foot_sizes, dec):
+        part = feet[start : start + n].reshape(n * batch, h)
+        ys.append(torch.addmm(b, part, w).view(n, batch, -1))
+        start += n
+    y = (torch.cat(ys) if len(ys) > 1 else ys[0]).transpose(0, 1)
+    return y.contiguous() if feet_index is None else y.index_select(1, feet_index)
 
 
 def run_batch(
@@ -405,7 +464,6 @@ def run_batch(
     buf: Mapping[str, Tensor],
     foot_sizes: Sequence[int],
     feet_index: Tensor | None,
-    bags: Mapping[str, tuple] | None = None,
 ) -> Tensor:
     r"""The network on a batch; every size is static except the batch, so it traces.
 
@@ -416,9 +474,6 @@ def run_batch(
         buf (Mapping[str, Tensor]): the plan's tensors by name (on the right device).
         foot_sizes (Sequence[int]): nodes per foot type.
         feet_index (Tensor, optional): reorders the decoded feet into ``graph.feet`` order.
-        bags (Mapping[str, tuple], optional): :func:`bag_index` per gather for this batch size,
-            to gather with ``embedding_bag`` (faster without gradients; its backward is slower
-            than the matmul's) (default: ``None``, a batched matmul).
 
     Shapes:
         - **output:** :math:`(B, n_\text{feet}, n_y)`
@@ -431,11 +486,8 @@ def run_batch(
     x = (torch.cat(xs, dim=1) if len(xs) > 1 else xs[0]).relu_()
     h = x.shape[-1]
     for lp, fused in zip(plan.layers, layers):
-        if bags is None:  # one batched matmul by every group's gather, then one copy per group
-            parts = torch.matmul(buf[lp.stack], x).split(lp.rows, dim=1)
-        else:
-            flat = x.view(-1, h)
-            parts = [_bag(flat, *bags[name]) for name in lp.gather]
+        # one batched matmul by every group's gather, then one copy per group
+        parts = torch.matmul(buf[lp.stack], x).split(lp.rows, dim=1)
         outs = [
             torch.addmm(b, part.reshape(-1, w.shape[0]), w).view(-1, n, h)
             for part, n, (w, b) in zip(parts, lp.sizes, fused)

@@ -22,6 +22,7 @@ from .engine import (
     build_plans,
     run_batch,
     run_dense_single,
+    run_nodes,
     run_single,
     sum_tensors,
 )
@@ -317,24 +318,25 @@ class MIHGNN(nn.Module):
         if batch == 1:
             one = [f[0] for f in feats]
             y = (run_dense_single if name == "dense" else run_single)(one, weights, *args)[None]
-        elif grad or batch <= 2 * self.chunk_size:
-            y = run_batch(feats, weights, *args, None if grad else self._bags(plan, batch))
+        elif grad or batch <= self.small_batch:
+            y = run_batch(feats, weights, *args)
         else:
             chunks = [list(c) for c in zip(*(f.split(self.chunk_size) for f in feats))]
-            return torch.cat(
-                [run_batch(c, weights, *args, self._bags(plan, len(c[0]))) for c in chunks]
-            )
+            ys = [run_nodes(c, weights, *args, self._bags(plan, len(c[0]))) for c in chunks]
+            return torch.cat(ys) if len(ys) > 1 else ys[0]
         return _tie(y, self._unused(name)) if grad else y
 
-    def _bags(self, plan: Plan, batch: int) -> dict[str, tuple]:
+    def _bags(self, plan: Plan, batch: int) -> dict[tuple[str, int], tuple]:
         """:func:`~morphgnn.models.engine.bag_index` of every gather of ``plan`` (cached)."""
         key = (plan.name, batch)
         bags = self._bag_cache.get(key)
         if bags is None:
             if len(self._bag_cache) >= 16:
                 self._bag_cache.clear()
-            names = dict.fromkeys(n for lp in plan.layers for n in lp.gather)
-            bags = self._bag_cache[key] = {n: bag_index(self._buffers[n], batch) for n in names}
+            pairs = dict.fromkeys(p for lp in plan.layers for p in zip(lp.gather, lp.sizes))
+            bags = self._bag_cache[key] = {
+                (name, n): bag_index(self._buffers[name], batch, n) for name, n in pairs
+            }
         return bags
 
     def check_input(self, x: Mapping[str, Tensor]) -> list[Tensor]:

@@ -297,7 +297,7 @@ def test_repeated_edges_count_twice_in_every_plan():
     ref = model.to_pyg().predict(hetero_batch(graph, x))
     with torch.no_grad():
         assert torch.allclose(model(x), ref, rtol=1e-10, atol=1e-12)  # embedding_bag gathers
-    assert torch.allclose(model(x), ref, rtol=1e-10, atol=1e-12)  # matmul gathers
+    assert torch.allclose(model(x), ref, rtol=1e-10, atol=1e-12)  # the training kernel
 
 
 def test_pickle_and_deepcopy_after_inference(quad, tmp_path):
