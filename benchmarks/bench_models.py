@@ -330,6 +330,11 @@ def latencies(s: Setup, iters: int, repeats: int) -> dict[str, tuple[float, floa
                 streamer("onnxruntime"),
                 iters,
             )
+        ref_a, ref_b = torch.randn(256, 256), torch.randn(256, 256)
+        calls["reference: one 256 x 256 matmul (fixed work, machine noise)"] = (
+            inference(lambda: torch.mm(ref_a, ref_b)),
+            iters,
+        )
         calls["MI-HGNN contact, PyG (HeteroData of 1)"] = (
             inference(lambda: s.pyg.predict(xp)),
             max(50, iters // 10),
@@ -499,8 +504,9 @@ def report(r: dict, command: str) -> str:
         f"| end-to-end training >= 10x the PyG path | {ratio:.1f}x (floor (e): "
         f"{floor / r['train_pyg']:.1f}x) | {_yes(ratio >= 10)} |",
         "",
-        f"Load average when the run started: {r['load_start']}. The machine is shared; other "
-        "processes inflate the tails (p99) most.",
+        f"Load average when the run started: {r['load_start']}. The machine is a shared virtual "
+        "machine; its noise inflates the tails (p99) most, by different amounts from run to run "
+        "(the reference row, a fixed matmul, shows how much in this run).",
         "",
         "Notes:",
         "",
