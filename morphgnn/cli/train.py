@@ -45,6 +45,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="split to predict (default: the recipe's predict.split)")
     p.set_defaults(func=_predict)
 
+    p = subparsers.add_parser("export", help="export a trained run's MI-HGNN to ONNX or TorchScript")
+    _add_recipe(p)
+    _add_run(p)
+    p.add_argument("--format", choices=("onnx", "torchscript"), default="onnx",
+                   help="file format (default: onnx; needs the onnx extra)")
+    p.add_argument("--single", action="store_true",
+                   help="export the one-sample kernel (no batch axis), for per-tick inference")
+    p.add_argument("--out", default=None,
+                   help="file to write (default: RUN/export/model[-single].onnx|.pt)")
+    p.set_defaults(func=_export)
+
     p = subparsers.add_parser("sweep", help="expand a sweep file into runs and run them in turn")
     p.add_argument("sweep", help="sweep YAML file (recipe + grid)")
     p.add_argument("overrides", nargs="*", metavar="KEY=VALUE",
@@ -83,6 +94,16 @@ def _predict(args: argparse.Namespace) -> int:
 
     recipe = load_recipe(args.recipe, args.overrides)
     predict(recipe, run=args.run, ckpt=args.ckpt, split=args.split)
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    from ..train.export import export
+    from ..train.recipe import load_recipe
+
+    recipe = load_recipe(args.recipe, args.overrides)
+    export(recipe, run=args.run, ckpt=args.ckpt, fmt=args.format, single=args.single,
+           out=args.out)
     return 0
 
 
