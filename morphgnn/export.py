@@ -289,17 +289,34 @@ class OnnxModel:
             import numpy as np
 
             self._binding = self.session.io_binding()
-            self._inputs = {}
             g = model.graph
-            for t in self.types:
-                buf = np.zeros((g.num_nodes_of(t), self.in_channels[t]), dtype=np.float32)
-                self._binding.bind_cpu_input(t, buf)
-                self._inputs[t] = torch.from_numpy(buf)[None]  # [1, n, F] view of the buffer
+            sizes = [g.num_nodes_of(t) * self.in_channels[t] for t in self.types]
+            flat = np.zeros(sum(sizes), dtype=np.float32)
+            self._flat = torch.from_numpy(flat)  # every input, types in order, one buffer
+            self._inputs, start = {}, 0
+            for t, size in zip(self.types, sizes):
+                view = flat[start : start + size].reshape(g.num_nodes_of(t), self.in_channels[t])
+                self._binding.bind_cpu_input(t, view)
+                self._inputs[t] = self._flat[start : start + size].view(1, *view.shape)
+                start += size
             out = np.zeros((len(g.feet), self.out_channels), dtype=np.float32)
             self._binding.bind_output(
                 self._outputs[0], "cpu", 0, np.float32, list(out.shape), out.ctypes.data
             )
             self._out = torch.from_numpy(out)[None]  # the torch views keep the buffers alive
+
+    @property
+    def input_buffer(self) -> Tensor | None:
+        """The bound inputs of the one-sample export as one flat tensor (node types in
+        ``graph.types`` order, each ``[n_t, F_t]`` row-major): write features here and call
+        :meth:`run_bound` to skip the copies of a call. ``None`` for a batched export."""
+        return self._flat if self.single else None
+
+    def run_bound(self) -> Tensor:
+        """Run on :attr:`input_buffer`; the result ``[1, n_feet, n_y]`` is a view of the bound
+        output, overwritten by the next run."""
+        self.session.run_with_iobinding(self._binding)
+        return self._out
 
     def __call__(self, x: Mapping[str, Tensor]) -> Tensor:
         if not isinstance(x, Mapping):
@@ -319,8 +336,7 @@ class OnnxModel:
                     f"{list(v.shape)}; use OnnxModel(model, single=False) for batches"
                 )
             target.copy_(v)
-        self.session.run_with_iobinding(self._binding)
-        return self._out.clone()
+        return self.run_bound().clone()
 
     def _run_batch(self, x: Mapping[str, Tensor]) -> Tensor:
         feed = {}

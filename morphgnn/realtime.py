@@ -153,9 +153,10 @@ class StreamingEstimator(nn.Module):
         self.register_buffer(
             "_gather", torch.cat([index[t].reshape(-1) for t in self.types]), persistent=False
         )
-        self.register_buffer(
-            "_constants", torch.tensor(const_values, dtype=dtype), persistent=False
-        )
+        # the (normalised) window flattened time-major, then the constants: what the gather reads
+        flat = torch.zeros(self.history * self.num_columns + len(const_values), dtype=dtype)
+        flat[self.history * self.num_columns :] = torch.tensor(const_values, dtype=dtype)
+        self.register_buffer("_flat", flat, persistent=False)
         self.register_buffer(
             "_buffer",
             torch.zeros(2 * self.history, self.num_columns, dtype=dtype),
@@ -240,10 +241,8 @@ class StreamingEstimator(nn.Module):
             raise ModelError(
                 f"StreamingEstimator: a sample must have {self.num_columns} values, found {s.numel()}"
             )
-        s = s.reshape(-1)
         p, h = self._pos, self.history
-        buf[p].copy_(s)
-        buf[p + h].copy_(s)
+        buf[p :: h].copy_(s.reshape(1, -1).expand(2, -1))  # rows p and p + h
         self._pos = (p + 1) % h
         self._count += 1
 
@@ -251,15 +250,19 @@ class StreamingEstimator(nn.Module):
         """The current window ``[H, k]``, oldest step first (a view of the ring buffer)."""
         return self._buffer[self._pos : self._pos + self.history]
 
+    def _values(self) -> Tensor:
+        """The window, z-scored if asked, written into the flat buffer before the constants."""
+        w, flat = self.window(), self._buffers["_flat"]
+        head = flat[: w.numel()].view(w.shape)
+        if self.normalize:
+            window_zscore(w, dim=0, out=head)
+        else:
+            head.copy_(w)
+        return flat
+
     def features(self) -> dict[str, Tensor]:
         """Node features of the current window: node type -> ``[1, n, F]``."""
-        w = self.window()
-        if self.normalize:
-            w = window_zscore(w, dim=0)
-        flat, consts = w.reshape(-1), self._buffers["_constants"]
-        if consts.numel():
-            flat = torch.cat([flat, consts])
-        values, out, start = flat.index_select(0, self._buffers["_gather"]), {}, 0
+        values, out, start = self._values().index_select(0, self._buffers["_gather"]), {}, 0
         for t, (n, f) in zip(self.types, self._sizes):
             out[t] = values.narrow(0, start, n * f).view(1, n, f)
             start += n * f
@@ -268,6 +271,8 @@ class StreamingEstimator(nn.Module):
     @torch.inference_mode()
     def step(self, sample: Any) -> Tensor | None:
         """Feed one raw sample ``[k]``; return the per-foot estimate, or ``None`` until ready."""
+        if getattr(self.model, "input_buffer", None) is not None:
+            return self._step_bound(sample)
         self.push(sample)
         if not self.ready:
             return None
@@ -278,7 +283,60 @@ class StreamingEstimator(nn.Module):
                     f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {y.shape[-1]}"
                 )
             return torch.softmax(y, dim=-1)[:, 1]
-        return y[:, 0] if y.shape[-1] == 1 else y
+        return (y[:, 0] if y.shape[-1] == 1 else y).clone()
+
+    def _step_bound(self, sample: Any) -> Tensor | None:
+        """:meth:`step` for an :class:`~morphgnn.export.OnnxModel`: the sample is stored and the
+        window normalised and gathered in NumPy, straight into the session's bound input (after
+        the model has run, each torch call costs several microseconds more than NumPy's)."""
+        import numpy as np
+
+        arrays = self.__dict__.get("_arrays")
+        if arrays is None:
+            arrays = self.__dict__["_arrays"] = (
+                self._buffers["_buffer"].numpy(),
+                self._buffers["_flat"].numpy(),
+                self._buffers["_gather"].numpy(),
+                self.model.input_buffer.numpy(),
+            )
+        ring, flat, gather, bound = arrays
+        x = sample.detach().cpu().numpy() if isinstance(sample, Tensor) else sample
+        x = np.asarray(x, dtype=ring.dtype)
+        if x.size != self.num_columns:
+            raise ModelError(
+                f"StreamingEstimator: a sample must have {self.num_columns} values, found {x.size}"
+            )
+        h, p = self.history, self._pos
+        ring[p::h] = x.reshape(-1)  # rows p and p + h
+        self._pos, self._count = (p + 1) % h, self._count + 1
+        if self._count < h:
+            return None
+        w = ring[self._pos : self._pos + h]
+        head = flat[: w.size].reshape(w.shape)
+        if not self.normalize:
+            np.copyto(head, w)
+        elif h < 2:
+            head.fill(0.0)
+        else:  # as window_zscore: differences to the first step, then a two-pass variance
+            d = w - w[0]
+            d -= d.mean(axis=0)
+            ss = np.einsum("ij,ij->j", d, d)
+            scale = np.zeros_like(ss)
+            np.divide((h - 1) ** 0.5, np.sqrt(ss), out=scale, where=ss > 0)
+            np.multiply(d, scale, out=head)
+        np.take(flat, gather, out=bound)
+        y = self.model.run_bound()[0].numpy()
+        if self.task == "contact":
+            if y.shape[-1] != 2:
+                raise ModelError(
+                    f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {y.shape[-1]}"
+                )
+            return torch.from_numpy(1.0 / (1.0 + np.exp(y[:, 0] - y[:, 1])))
+        return torch.from_numpy((y[:, 0] if y.shape[-1] == 1 else y).copy())
+
+    def _apply(self, fn, recurse: bool = True):
+        self.__dict__.pop("_arrays", None)
+        return super()._apply(fn, recurse)
 
     def extra_repr(self) -> str:
         return (

@@ -96,19 +96,28 @@ def test_errors(graph):
         stream(est, torch.randn(H, lay.num_columns))
 
 
-def test_onnxruntime_runtime_gives_the_torch_estimates(graph):
+@pytest.mark.parametrize("normalize", ["window", None])
+@pytest.mark.parametrize("task", ["contact", "grf"])
+def test_onnxruntime_runtime_gives_the_torch_estimates(graph, task, normalize):
     pytest.importorskip("onnx")
     pytest.importorskip("onnxruntime")
-    smap = standard_contact()
+    smap = standard_contact() if task == "contact" else standard_grf()
     layout = layout_from_sensor_map(smap, graph)
     torch.manual_seed(1)
-    model = MIHGNN(graph, smap.bind(graph).node_feature_sizes(H), 16, 3).eval()
-    ours = StreamingEstimator(model, layout, H)
-    ort = StreamingEstimator(model, layout, H, runtime="onnxruntime")
+    sizes = smap.bind(graph).node_feature_sizes(H)
+    model = MIHGNN(graph, sizes, 16, 3, 2 if task == "contact" else 1).eval()
+    ours = StreamingEstimator(model, layout, H, normalize, task)
+    ort = StreamingEstimator(model, layout, H, normalize, task, runtime="onnxruntime")
     assert "runtime='onnxruntime'" in repr(ort) and not list(ort.parameters())
     x = torch.randn(2 * H, layout.num_columns)
+    x[:, 2] = 4.0  # a column constant over every window
     a, b = stream(ours, x), stream(ort, x)
-    assert b[H - 2] is None
-    assert torch.allclose(torch.stack(b[H - 1 :]), torch.stack(a[H - 1 :]), rtol=1e-5, atol=1e-6)
+    assert b[H - 2] is None and ort.ready
+    got, ref = torch.stack(b[H - 1 :]), torch.stack(a[H - 1 :])
+    assert got.shape == ref.shape == (H + 1, 4)
+    assert torch.allclose(got, ref, rtol=1e-5, atol=1e-6)
+    assert b[-1] is not b[-2] and not torch.equal(b[-1], b[-2])  # results are not overwritten
+    with pytest.raises(ModelError, match="must have"):
+        ort.step(torch.zeros(3))
     with pytest.raises(ModelError, match="runtime must be"):
         StreamingEstimator(model, layout, H, runtime="tensorrt")

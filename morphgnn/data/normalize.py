@@ -36,26 +36,29 @@ __all__ = [
 NORMALIZE_MODES = ("window", "dataset", "none")
 
 
-def window_zscore(x: torch.Tensor, dim: int = -2) -> torch.Tensor:
+def window_zscore(
+    x: torch.Tensor, dim: int = -2, out: torch.Tensor | None = None
+) -> torch.Tensor:
     r"""Z-score ``x`` along ``dim`` (Bessel-corrected std; a constant slice gives 0).
 
     Args:
         x (Tensor): windows, ``[..., H, C]`` for the default ``dim``.
         dim (int, optional): the time axis (default: ``-2``).
+        out (Tensor, optional): where to write the result (same shape as ``x``, not ``x``).
 
     Shapes:
         - **x:** :math:`(*, H, C)` -> :math:`(*, H, C)`
     """
     n = x.shape[dim]
     if n < 2:
-        return torch.zeros_like(x)
+        return torch.zeros_like(x) if out is None else out.zero_()
     # differences to the first step: a constant slice is exactly zero, so its sum of squares is
     # exactly zero and it maps to 0 (no separate min / max pass); then a two-pass variance
     d = x - x.narrow(dim, 0, 1)
     d -= d.mean(dim=dim, keepdim=True)
     ss = (d * d).sum(dim=dim, keepdim=True)
     scale = torch.where(ss > 0, ss.rsqrt() * (n - 1) ** 0.5, 0.0)
-    return d.mul_(scale)
+    return d.mul_(scale) if out is None else torch.mul(d, scale, out=out)
 
 
 class Normalizer(nn.Module):
