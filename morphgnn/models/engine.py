@@ -348,9 +348,11 @@ def _encode_single(feats: list[Tensor], enc: list) -> Tensor:
     return (torch.cat(xs) if len(xs) > 1 else xs[0]).relu_()
 
 
-def _select(
+def select_rows(
     x: Tensor, rows: tuple[int, int] | str | None, buf: Mapping[str, Tensor], dim: int
 ) -> Tensor:
+    """Rows of ``x`` along ``dim`` as a plan records them: all (``None``), a ``(start, length)``
+    range, or the index tensor ``buf[rows]``."""
     if rows is None:
         return x
     return x.narrow(dim, *rows) if isinstance(rows, tuple) else x.index_select(dim, buf[rows])
@@ -380,7 +382,7 @@ def run_dense_single(
     x = _encode_single(feats, enc)
     for lp, (w, b) in zip(plan.layers, layers):
         x = torch.addmm(b, buf[lp.mix], torch.mm(x, w).view(-1, x.shape[1])).relu_()
-    return _decode_single(_select(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)
+    return _decode_single(select_rows(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)
 
 
 # -- kernels ----------------------------------------------------------------------------------
@@ -430,15 +432,8 @@ def run_nodes(
         - **output:** :math:`(B, n_\text{feet}, n_y)`
     """
     enc, layers, dec = weights
-    batch, h = feats[0].shape[0], enc[0][0].shape[1]
-    x = feats[0].new_empty(sum(f.shape[1] for f in feats), batch, h)
-    start = 0
-    for f, (w, b) in zip(feats, enc):
-        n = f.shape[1]
-        e = torch.addmm(b, f.reshape(batch * n, f.shape[-1]), w)
-        x[start : start + n].copy_(e.view(batch, n, h).transpose(0, 1))
-        start += n
-    x.relu_()
+    x = encode_nodes(feats, enc)
+    batch, h = x.shape[1], x.shape[2]
     for lp, fused in zip(plan.layers, layers):
         flat = x.view(-1, h)
         y = x.new_empty(sum(lp.sizes), batch, h)
@@ -448,7 +443,32 @@ def run_nodes(
             torch.addmm(b, u, w, out=out[row : row + n * batch])
             row += n * batch
         x = y.relu_()
-    feet, ys, start = _select(x, plan.foot, buf, 0), [], 0
+    return decode_nodes(select_rows(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)
+
+
+def encode_nodes(feats: Sequence[Tensor], enc: Sequence[tuple[Tensor, Tensor]]) -> Tensor:
+    """Encoders (``(W^T, b)`` per type) of a batch, batch-major GEMMs written node-major:
+    ``[N, B, h]`` after the ReLU."""
+    batch, h = feats[0].shape[0], enc[0][0].shape[1]
+    x = feats[0].new_empty(sum(f.shape[1] for f in feats), batch, h)
+    start = 0
+    for f, (w, b) in zip(feats, enc):
+        n = f.shape[1]
+        e = torch.addmm(b, f.reshape(batch * n, f.shape[-1]), w)
+        x[start : start + n].copy_(e.view(batch, n, h).transpose(0, 1))
+        start += n
+    return x.relu_()
+
+
+def decode_nodes(
+    feet: Tensor,
+    dec: Sequence[tuple[Tensor, Tensor]],
+    foot_sizes: Sequence[int],
+    feet_index: Tensor | None,
+) -> Tensor:
+    """Decoders (``(W^T, b)`` per foot type) of node-major foot embeddings ``[n_feet, B, h]``:
+    ``[B, n_feet, n_y]`` in ``graph.feet`` order."""
+    ys, start, batch, h = [], 0, feet.shape[1], feet.shape[2]
     for n, (w, b) in zip(foot_sizes, dec):
         part = feet[start : start + n].reshape(n * batch, h)
         ys.append(torch.addmm(b, part, w).view(n, batch, -1))
@@ -493,7 +513,7 @@ def run_batch(
             for part, n, (w, b) in zip(parts, lp.sizes, fused)
         ]
         x = (torch.cat(outs, dim=1) if len(outs) > 1 else outs[0]).relu_()
-    feet = _select(x, plan.foot, buf, 1)
+    feet = select_rows(x, plan.foot, buf, 1)
     ys = [
         torch.addmm(b, f.reshape(-1, h), w).view(-1, n, w.shape[1])
         for f, n, (w, b) in zip(feet.split(list(foot_sizes), dim=1), foot_sizes, dec)
@@ -525,4 +545,4 @@ def run_single(
             for part, n, (w, b) in zip(u.split(lp.rows), lp.sizes, fused)
         ]
         x = (torch.cat(outs) if len(outs) > 1 else outs[0]).relu_()
-    return _decode_single(_select(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)
+    return _decode_single(select_rows(x, plan.foot, buf, 0), dec, foot_sizes, feet_index)

@@ -31,7 +31,7 @@ from torch import Tensor
 from torch.autograd.function import once_differentiable
 
 from ..errors import ModelError
-from .engine import Plan, sum_tensors
+from .engine import Plan, decode_nodes, encode_nodes, select_rows, sum_tensors
 
 __all__ = ["TrainingKernel", "parameter_layout"]
 
@@ -169,17 +169,8 @@ class TrainingKernel:
                 f"TrainingKernel: expected {self.num_params} parameters, got {len(params)}"
             )
         gathers = [buf[layer.gather] for layer in self.layers]
-        foot = buf[self.foot] if isinstance(self.foot, str) else None
+        foot = {self.foot: buf[self.foot]} if isinstance(self.foot, str) else {}
         return _Network.apply(self, gathers, foot, feet_index, len(feats), *feats, *params)
-
-
-def _foot_rows(x: Tensor, kernel: TrainingKernel, foot: Tensor | None) -> Tensor:
-    """The feet's rows of the last layout ``[N, B, h]`` (a view unless they need an index)."""
-    if kernel.foot is None:
-        return x
-    if foot is not None:
-        return x.index_select(0, foot)
-    return x.narrow(0, *kernel.foot)
 
 
 class _Network(torch.autograd.Function):
@@ -188,15 +179,8 @@ class _Network(torch.autograd.Function):
         feats, params = tensors[:n_feats], tensors[n_feats:]
         batch = feats[0].shape[0]
         h = params[0].shape[0]
-        # encoders: batch-major GEMMs, written node-major
-        x = feats[0].new_empty(sum(kernel.sizes), batch, h)
-        start = 0
-        for i, (f, n) in enumerate(zip(feats, kernel.sizes)):
-            w, b = params[2 * i], params[2 * i + 1]
-            e = torch.addmm(b, f.reshape(batch * n, f.shape[-1]), w.t())
-            x[start : start + n].copy_(e.view(batch, n, h).transpose(0, 1))
-            start += n
-        x.relu_()
+        n_enc = len(kernel.types)
+        x = encode_nodes(feats, [(params[2 * i].t(), params[2 * i + 1]) for i in range(n_enc)])
         xs, us, roots = [x], [], []
         for layer, gather in zip(kernel.layers, gathers):
             u = torch.mm(gather, x.view(x.shape[0], -1))
@@ -219,16 +203,9 @@ class _Network(torch.autograd.Function):
             us.append(u)
             roots.append(root)
             x = y
-        feet = _foot_rows(x, kernel, foot)
-        ys, start = [], 0
         d0 = len(params) - 2 * len(kernel.foot_sizes)
-        for k, n in enumerate(kernel.foot_sizes):
-            w, b = params[d0 + 2 * k], params[d0 + 2 * k + 1]
-            part = feet[start : start + n].reshape(-1, h)
-            ys.append(torch.addmm(b, part, w.t()).view(n, batch, -1))
-            start += n
-        y = (torch.cat(ys) if len(ys) > 1 else ys[0]).transpose(0, 1)
-        y = y.index_select(1, feet_index) if feet_index is not None else y.contiguous()
+        dec = [(params[d0 + 2 * k].t(), params[d0 + 2 * k + 1]) for k in range(len(kernel.foot_sizes))]
+        y = decode_nodes(select_rows(x, kernel.foot, foot, 0), dec, kernel.foot_sizes, feet_index)
         ctx.kernel, ctx.foot, ctx.feet_index = kernel, foot, feet_index
         ctx.gathers, ctx.xs, ctx.us, ctx.roots = gathers, xs, us, roots
         ctx.feats, ctx.params = feats, params
@@ -247,7 +224,7 @@ class _Network(torch.autograd.Function):
             dy = dy.index_select(1, inverse)
         dyn = dy.transpose(0, 1).contiguous()  # [n_feet, B, n_y]
         last = xs[-1]
-        feet = _foot_rows(last, kernel, ctx.foot)
+        feet = select_rows(last, kernel.foot, ctx.foot, 0)
         dfeet = torch.empty_like(feet)
         d0 = len(params) - 2 * len(kernel.foot_sizes)
         start = 0
@@ -263,8 +240,8 @@ class _Network(torch.autograd.Function):
             dx = dfeet
         else:
             dx = torch.zeros_like(last)
-            if ctx.foot is not None:
-                dx.index_copy_(0, ctx.foot, dfeet)
+            if ctx.foot:  # the feet's rows by index
+                dx.index_copy_(0, ctx.foot[kernel.foot], dfeet)
             else:
                 dx.narrow(0, *kernel.foot).copy_(dfeet)
         for index in range(len(kernel.layers) - 1, -1, -1):
