@@ -204,7 +204,7 @@ class _Network(torch.autograd.Function):
             roots.append(root)
             x = y
         d0 = len(params) - 2 * len(kernel.foot_sizes)
-        dec = [(params[d0 + 2 * k].t(), params[d0 + 2 * k + 1]) for k in range(len(kernel.foot_sizes))]
+        dec = [(params[i].t(), params[i + 1]) for i in range(d0, len(params), 2)]
         y = decode_nodes(select_rows(x, kernel.foot, foot, 0), dec, kernel.foot_sizes, feet_index)
         ctx.kernel, ctx.foot, ctx.feet_index = kernel, foot, feet_index
         ctx.gathers, ctx.xs, ctx.us, ctx.roots = gathers, xs, us, roots
