@@ -60,7 +60,6 @@ class _Layer:
     types: tuple[_Type, ...]
     roots: dict[str, tuple[int, ...]]  # node type -> parameter indices of its W_{R,1}
     biases: dict[str, tuple[int, ...]]  # node type -> parameter indices of its b_R
-    unused: tuple[int, ...]  # parameter indices of this layer the feet cannot see
     sizes: tuple[int, ...]  # nodes per block, in order (rows of U per sample)
 
 
@@ -101,10 +100,10 @@ class TrainingKernel:
         for index, lp in enumerate(plan.layers):
             base = n_enc + index * per_layer
             pos = {et: base + 3 * k for k, et in enumerate(edge_types)}
-            layers.append(self._layer(plan, index, lp, pos, range(base, base + per_layer)))
+            layers.append(self._layer(plan, index, lp, pos))
         self.layers = tuple(layers)
 
-    def _layer(self, plan: Plan, index: int, lp, pos: dict, own: range) -> _Layer:
+    def _layer(self, plan: Plan, index: int, lp, pos: dict) -> _Layer:
         """One layer: per node type a root block over all its nodes, then for each incoming
         edge type one block per run of consecutive groups that have that slot (for the
         quadruped's joints: all 12 roots, the 4 hip abduction joints' base sums, the 12 joint
@@ -114,7 +113,7 @@ class TrainingKernel:
         for g, n in zip(lp.groups, lp.sizes):
             first.append(start)
             start += n * (1 + len(g.slots))
-        order, types, used, out = [], [], set(), 0
+        order, types, out = [], [], 0
         for t in dict.fromkeys(g.node_type for g in lp.groups):
             members = [k for k, g in enumerate(lp.groups) if g.node_type == t]
             if members != list(range(members[0], members[0] + len(members))):
@@ -126,7 +125,6 @@ class TrainingKernel:
             order += [first[k] + i * (1 + len(lp.groups[k].slots)) for k in members
                       for i in range(lp.sizes[k])]
             incoming = lp.groups[members[0]].incoming
-            used.update(pos[et] + j for et in incoming for j in (0, 2))
             for et in incoming:
                 run: list[int] = []
                 for k in members + [None]:
@@ -139,7 +137,6 @@ class TrainingKernel:
                                 for m in run for i in range(lp.sizes[m])]
                         order += rows
                         blocks.append(_Block(offsets[run[0]], len(rows), pos[et] + 1))
-                        used.add(pos[et] + 1)
                         run = []
             types.append(_Type(t, out, o - out, tuple(blocks)))
             out = o
@@ -152,7 +149,6 @@ class TrainingKernel:
             types=tuple(types),
             roots={t: tuple(pos[et] for et in ets) for t, ets in incoming.items()},
             biases={t: tuple(pos[et] + 2 for et in ets) for t, ets in incoming.items()},
-            unused=tuple(i for i in own if i not in used),
             sizes=tuple(b.size for ty in types for b in ty.blocks),
         )
 
@@ -273,8 +269,6 @@ class _Network(torch.autograd.Function):
             for t, ix in layer.biases.items():
                 for j, i in enumerate(ix):
                     grads[i] = gbias[t] if j == 0 else gbias[t].clone()
-            for i in layer.unused:
-                grads[i] = torch.zeros_like(params[i])
             prev = xs[index]
             dx = torch.mm(ctx.gathers[index].t(), du.view(u.shape[0], -1)).view_as(prev)
         dx = torch.ops.aten.threshold_backward(dx, xs[0], 0.0)
@@ -288,7 +282,7 @@ class _Network(torch.autograd.Function):
             needs = ctx.needs_input_grad[5 + i]  # after kernel, gathers, foot, index, n_feats
             feat_grads.append(torch.mm(de, params[2 * i]).view_as(f) if needs else None)
             start += n
-        for i, g in enumerate(grads):  # layers without any group of a type (pruned away)
+        for i, g in enumerate(grads):  # parameters no foot can see (pruned away): zeros
             if g is None:
                 grads[i] = torch.zeros_like(params[i])
         return (None, None, None, None, None, *feat_grads, *grads)
