@@ -237,14 +237,27 @@ class StreamingEstimator(nn.Module):
         """Append one raw sample ``[k]`` to the window without running the model."""
         buf = self._buffers["_buffer"]
         s = torch.as_tensor(sample, dtype=buf.dtype, device=buf.device)
-        if s.numel() != self.num_columns:
+        p = self._advance(s.numel())
+        buf[p :: self.history].copy_(s.reshape(1, -1).expand(2, -1))  # rows p and p + H
+
+    def _contact(self, outputs: int) -> bool:
+        """Whether the task is contact (then the model must give 2 logits per foot)."""
+        if self.task == "contact" and outputs != 2:
             raise ModelError(
-                f"StreamingEstimator: a sample must have {self.num_columns} values, found {s.numel()}"
+                f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {outputs}"
             )
-        p, h = self._pos, self.history
-        buf[p :: h].copy_(s.reshape(1, -1).expand(2, -1))  # rows p and p + h
-        self._pos = (p + 1) % h
-        self._count += 1
+        return self.task == "contact"
+
+    def _advance(self, size: int) -> int:
+        """Check that a sample has ``size`` values and take its ring-buffer row (``p`` and
+        ``p + history`` hold it)."""
+        if size != self.num_columns:
+            raise ModelError(
+                f"StreamingEstimator: a sample must have {self.num_columns} values, found {size}"
+            )
+        p = self._pos
+        self._pos, self._count = (p + 1) % self.history, self._count + 1
+        return p
 
     def window(self) -> Tensor:
         """The current window ``[H, k]``, oldest step first (a view of the ring buffer)."""
@@ -277,11 +290,7 @@ class StreamingEstimator(nn.Module):
         if not self.ready:
             return None
         y = self.model(self.features())[0]
-        if self.task == "contact":
-            if y.shape[-1] != 2:
-                raise ModelError(
-                    f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {y.shape[-1]}"
-                )
+        if self._contact(y.shape[-1]):
             return torch.softmax(y, dim=-1)[:, 1]
         return (y[:, 0] if y.shape[-1] == 1 else y).clone()
 
@@ -302,14 +311,9 @@ class StreamingEstimator(nn.Module):
         ring, flat, gather, bound = arrays
         x = sample.detach().cpu().numpy() if isinstance(sample, Tensor) else sample
         x = np.asarray(x, dtype=ring.dtype)
-        if x.size != self.num_columns:
-            raise ModelError(
-                f"StreamingEstimator: a sample must have {self.num_columns} values, found {x.size}"
-            )
-        h, p = self.history, self._pos
-        ring[p::h] = x.reshape(-1)  # rows p and p + h
-        self._pos, self._count = (p + 1) % h, self._count + 1
-        if self._count < h:
+        h = self.history
+        ring[self._advance(x.size) :: h] = x.reshape(-1)
+        if not self.ready:
             return None
         w = ring[self._pos : self._pos + h]
         head = flat[: w.size].reshape(w.shape)
@@ -326,11 +330,7 @@ class StreamingEstimator(nn.Module):
             np.multiply(d, scale, out=head)
         np.take(flat, gather, out=bound)
         y = self.model.run_bound()[0].numpy()
-        if self.task == "contact":
-            if y.shape[-1] != 2:
-                raise ModelError(
-                    f"StreamingEstimator: task 'contact' needs 2 logits per foot, the model gives {y.shape[-1]}"
-                )
+        if self._contact(y.shape[-1]):  # softmax of two logits: a sigmoid of their difference
             return torch.from_numpy(1.0 / (1.0 + np.exp(y[:, 0] - y[:, 1])))
         return torch.from_numpy((y[:, 0] if y.shape[-1] == 1 else y).copy())
 
