@@ -261,10 +261,8 @@ class MIHGNN(nn.Module):
         return cached[1]
 
     def _param_list(self) -> list[Tensor]:
-        return self._derived("params", lambda: list(self.parameters()))
-
-    def _kernel_params(self) -> list[Tensor]:
-        return self._derived("kernel", lambda: parameter_layout(self))
+        """Every parameter, in the training kernel's order (:func:`parameter_layout`)."""
+        return self._derived("params", lambda: parameter_layout(self))
 
     def _unused(self, plan: str) -> list[Tensor]:
         """Layer parameters that ``plan`` never reads: they cannot reach a foot's output."""
@@ -310,7 +308,7 @@ class MIHGNN(nn.Module):
         index = self._feet_index if self._reorder else None
         grad = torch.is_grad_enabled()
         if grad and batch > 1 and self.training_kernel:
-            params = self._kernel_params()
+            params = self._param_list()
             if any(p.requires_grad for p in params) or any(f.requires_grad for f in feats):
                 return self.kernels[name](feats, params, self._buffers, index)
         plan, weights = self.plans[name], self._weights(name)
