@@ -32,8 +32,11 @@ machine (empty runs folder, suites regenerated) skips every recorded run and the
 them. The SHA-256 of every suite recording file is kept beside them
 (``<out>/runs/suites/<suite>.json``); a regenerated suite whose files differ stops the command
 with one line naming the first file, so runs on different data are never mixed in one table.
-``--shard K/N`` runs the K-th of every N runs of each benchmark only: N processes (one core each)
-or machines share a benchmark without touching each other's runs, and their records merge.
+``--shard K/N`` runs the K-th of N parts of each benchmark's runs only: N processes (one core
+each) or machines share a benchmark without touching each other's runs, and their records merge.
+The parts are balanced by each run's estimated time (longest first, each to the part with the
+least time so far); the split depends on the sweep and its recipes alone, not on what is
+recorded, so shards started apart in time or on other machines still never overlap.
 
 ``--quick`` runs the same pipeline on the tiny suites (``<suite>-tiny``, 4 s recordings), with 2
 epochs of at most 20 batches and 2 seeds: a few minutes end to end, to see the layout (its
@@ -51,7 +54,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "recipes" / "bench"
@@ -470,7 +473,8 @@ def _header(plan: list[dict[str, Any]], args: argparse.Namespace, elapsed: float
         "page) and the tables are made from the records, so the command continued on another "
         "machine skips what is recorded; the hashes of the suites' files are recorded too "
         "(`results/runs/suites/`) and a regenerated suite whose files differ is refused. "
-        "`--shard K/N` splits each benchmark's runs between N processes or machines. "
+        "`--shard K/N` splits each benchmark's runs between N processes or machines, in parts "
+        "of about equal estimated time. "
         "`--estimate` prints the time left "
         "without running anything; `--quick` runs the whole pipeline on tiny suites in a few "
         "minutes.", "",
@@ -492,19 +496,24 @@ def _header(plan: list[dict[str, Any]], args: argparse.Namespace, elapsed: float
         markdown_table(["benchmark", "models (recipes)", "history", "window stride",
                         "epoch cap", "patience", "batch"], _settings(plan, args)), "",
         "Deviations from the paper, for every model alike: the window stride (every k-th window "
-        "of every split, so an epoch is about 10,000 training windows), the epoch cap (the "
+        "of every split; the windows per split are in the suites' table), the epoch cap (the "
         "paper: 100), 5 seeds (the paper: 8). The optimiser is the paper's (Adam, lr 1e-4 for "
         "MI-HGNN, CNN, CNN-aug and the MLP, 1e-5 for the ECNN; the logistic / linear regression "
         "on the last sample: 1e-3), early stopping on the validation loss with patience 10. The "
-        "FBD and the closed-form baselines see the same test windows as the networks.", "",
+        "FBD and the closed-form baselines see the same test windows as the networks. The arm's "
+        "force models (`mihgnn_force`, `linear_force`) have no paper setting: their inputs are "
+        "normalised over the dataset (a steady press is a level of the joint torques, which a "
+        "per-window z-score removes) and their loss is the Huber loss of the error vector "
+        "(delta 10 N; docs/arms.md, *Loss*), the contact models' settings otherwise.", "",
         "Models (the report's row labels): `mihgnn` MI-HGNN (h = 128, L = 8, the paper's "
         "size); `cnn`, `cnn-aug`, `ecnn` the contact baselines of the paper; `mlp` and `fbd` the "
         "GRF baselines, `fbd (base_state=oracle)` with the simulator's true base state and `fbd "
         "(base_state=estimated)` with the state a robot estimates from its IMU and leg odometry; "
         "`foot_velocity_rule` contact iff the last sample's forward foot velocity is below a "
         "per-foot threshold fitted on the training windows; `last_step_linear` a per-foot "
-        "logistic (contact) or linear (GRF) regression on the last sample; `majority` the "
-        "majority label (contact) or mean force (GRF) of every foot in the training windows; "
+        "logistic (contact) or linear (GRF, force) regression on the last sample; `majority` the "
+        "majority label (contact) or mean force (GRF, force) of every foot or end effector in "
+        "the training windows; "
         "`mshgnn` MS-HGNN (|G| c = 128, L = 8) and `mihgnn-aug` MI-HGNN trained with mirror "
         "augmentation (p = 0.5).", "",
         "## Time", "",
@@ -732,25 +741,39 @@ def _add_seconds(point: Any, seconds: float) -> None:
         _add_command_seconds(run, seconds)
 
 
+def shard_parts(seconds: list[float], n: int) -> list[int]:
+    """The part (0 .. n - 1) of every run given its estimated ``seconds``: longest first, each
+    to the part with the least time so far (ties: the earlier run, the lower part), so that n
+    parts of a sweep whose runs differ a lot in cost (an MI-HGNN run against a linear fit) end
+    at about the same time."""
+    load, part = [0.0] * n, [0] * len(seconds)
+    for i in sorted(range(len(seconds)), key=lambda i: (-seconds[i], i)):
+        k = min(range(n), key=lambda k: (load[k], k))
+        part[i], load[k] = k, load[k] + seconds[i]
+    return part
+
+
 def _run_timed(sweep: Any, echo: Callable[[str], None], run_sweep: Callable,
                symmetry: bool = False, skip: frozenset[str] = frozenset(),
                done: Callable[[Path], Any] = lambda run: None,
-               shard: tuple[int, int] = (0, 1)) -> None:
+               shard: tuple[int, int] = (0, 1), cost: Mapping[str, float] | None = None) -> None:
     """Run the sweep point by point (seed-major) and add each run's wall time (building,
     fitting, testing) to its ``summary.json`` as ``command_seconds`` (what the report's *Runs*
     table shows); with ``symmetry``, also its equivariance error on the test set
     (:func:`morphgnn.symmetry.equivariance.run_equivariance`, in ``summary.json``). Points
     named in ``skip`` (recorded by an earlier results run) are left out; ``done`` is called
-    with every finished run's folder (to record it). ``shard`` ``(k, n)`` runs the k-th of
-    every n points (in that order) only, so n processes or machines share a benchmark without
+    with every finished run's folder (to record it). ``shard`` ``(k, n)`` runs the k-th of n
+    parts only (:func:`shard_parts` of the points' estimated seconds ``cost``, by name; without
+    it, every run costs the same), so n processes or machines share a benchmark without
     touching each other's runs."""
     from dataclasses import replace
 
     from morphgnn.train.rundir import RunDir
 
     points = seed_major(sweep.points)
+    parts = shard_parts([float((cost or {}).get(p.name, 1.0)) for p in points], shard[1])
     for i, point in enumerate(points, 1):
-        if (i - 1) % shard[1] != shard[0]:
+        if parts[i - 1] != shard[0]:
             continue
         if point.name in skip:
             echo(f"[{i}/{len(points)}] {point.name}: recorded, skipped")
@@ -799,9 +822,10 @@ def main(argv: list[str] | None = None, echo: Callable[[str], None] = _say) -> i
     parser.add_argument("--estimate", action="store_true", help="print the estimate and stop")
     parser.add_argument("--report-only", action="store_true", help="write the document from "
                         "the runs done so far, run nothing (benchmarks without runs say so)")
-    parser.add_argument("--shard", default="0/1", metavar="K/N", help="run the K-th of every "
-                        "N runs only (K from 0), so N processes or machines share the work; "
-                        "their records merge (default: 0/1, every run)")
+    parser.add_argument("--shard", default="0/1", metavar="K/N", help="run the K-th of N parts "
+                        "of the runs only (K from 0; parts balanced by estimated time), so N "
+                        "processes or machines share the work; their records merge (default: "
+                        "0/1, every run)")
     parser.add_argument("--records", type=Path, default=None, help="where the finished runs' "
                         "records are kept, the tables' source (default: OUT/runs)")
     args = parser.parse_args(argv)
@@ -851,7 +875,8 @@ def main(argv: list[str] | None = None, echo: Callable[[str], None] = _say) -> i
         recorded = frozenset(p["name"] for p in item["points"] if p["recorded"])
         _run_timed(item["sweep"], echo if not args.quick else status, run_sweep,
                    item["bench"].symmetry, skip=recorded,
-                   done=lambda run: record_run(run, runs, records), shard=shard)
+                   done=lambda run: record_run(run, runs, records), shard=shard,
+                   cost={p["name"]: p["seconds"] for p in item["points"]})
     doc = _document(plan, args, runs, time.time() - start)
     echo(f"wrote {doc} (tables in {args.out}) in {(time.time() - start) / 60:.1f} min")
     return 0

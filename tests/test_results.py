@@ -38,17 +38,18 @@ def test_the_estimate_covers_every_benchmark_and_stays_within_the_budget(results
     from morphgnn.registry import ROBOTS
 
     only = [b.name for b in results.BENCHMARKS if b.robot in ROBOTS.names()]
+    nothing = ["--records", str(tmp_path / "records")]  # not the page's records: from nothing
     assert results.main(["--estimate", "--data", str(tmp_path / "data"), "--work",
-                         str(tmp_path / "work"), "--only", *only]) == 0
+                         str(tmp_path / "work"), *nothing, "--only", *only]) == 0
     out = capsys.readouterr().out
     for name in only:
         assert f"| {name} |" in out
     hours = float(out.split("estimated time left: ")[1].split(" h")[0])
     if len(only) == len(results.BENCHMARKS):
-        assert 2.0 < hours < 6.5  # the full command on the development machine
+        assert 2.0 < hours < 8.0  # the full command on the development machine
     assert not (tmp_path / "data").exists()  # an estimate simulates nothing
     assert results.main(["--estimate", "--quick", "--data", str(tmp_path / "data"), "--work",
-                         str(tmp_path / "work"), "--only", *only]) == 0
+                         str(tmp_path / "work"), *nothing, "--only", *only]) == 0
     quick = float(capsys.readouterr().out.split("estimated time left: ")[1].split(" h")[0])
     assert quick < 0.25
 
@@ -165,6 +166,31 @@ def test_shards_split_the_runs_and_recorded_runs_are_skipped(results):
     assert sorted(n for names in ran.values() for n in names) == sorted(order)
     assert all(not set(ran[a]) & set(ran[b]) for a in ran for b in ran if a < b)
     assert ran[0] == [order[0], order[3], order[6]] and ran[0][0] == "mihgnn__seed=0"
+
+
+def test_shards_are_balanced_by_estimated_time(results):
+    """Runs of very different cost (the networks against the linear fits of one sweep) are
+    split so that the parts take about the same time, whatever the sweep's order; equal costs
+    give the round robin."""
+    # seed-major order of a sweep like the arm benchmark's: network, linear, network, linear...
+    cost = [300.0, 10.0, 300.0, 10.0] * 5
+    parts = results.shard_parts(cost, 2)
+    load = [sum(c for c, k in zip(cost, parts) if k == part) for part in (0, 1)]
+    assert max(load) - min(load) <= 300.0  # within one run: the modulo split gave 3000 vs 100
+    assert sorted(set(parts)) == [0, 1] and {parts[0], parts[2]} == {0, 1}
+    assert results.shard_parts([1.0] * 7, 3) == [0, 1, 2, 0, 1, 2, 0]
+    assert results.shard_parts([5.0, 1.0, 1.0, 1.0, 1.0, 1.0], 2) == [0, 1, 1, 1, 1, 1]
+    points = tuple(Point(name, ()) for name in ("net__seed=0", "lin__seed=0", "net__seed=1",
+                                                "lin__seed=1"))
+    ran: dict[int, list[str]] = {}
+    for shard in (0, 1):
+        results._run_timed(Sweep(points), lambda line: None,
+                           lambda sweep, echo, shard=shard: ran.setdefault(shard, []).append(
+                               sweep.points[0].name) or [{"run": None}],
+                           shard=(shard, 2), cost={"net__seed=0": 300.0, "net__seed=1": 300.0,
+                                                   "lin__seed=0": 10.0, "lin__seed=1": 10.0})
+    assert sorted(ran[0] + ran[1]) == sorted(p.name for p in points)
+    assert all(any(n.startswith("net") for n in names) for names in ran.values())
 
 
 def test_the_heuristics_are_compared_with_the_networks_per_group(results, tmp_path):

@@ -8,7 +8,13 @@ trained with the point-wise squared error of the vector,
     \mathcal{L}(\hat{\mathbf f}, \mathbf f) = \sum_{i=1}^{n} \frac{1}{B} \sum_{b=1}^{B}
         \lVert \hat{\mathbf f}_{b,i} - \mathbf f_{b,i} \rVert^2,
 
-the sum over the scored end effectors (``points``; ``reduction="mean"`` averages them). The
+the sum over the scored end effectors (``points``; ``reduction="mean"`` averages them), or, with
+``loss="huber"``, a Huber loss of the error vector's length :math:`e = \lVert \hat{\mathbf f} -
+\mathbf f \rVert`: :math:`e^2` up to ``delta`` and :math:`\delta (2e - \delta)` beyond (the same
+value and slope at :math:`e = \delta`), so that the rare impact spikes of a stiff contact (a few
+samples of hundreds of N, which no sensor history predicts) do not dominate the training. Being a
+function of the vector's length, it is as invariant under rotations and reflections as the
+squared error (equivariant networks keep their symmetry). The
 labels are the recording's ``contact_force`` columns ``<ee>.x``, ``<ee>.y``, ``<ee>.z`` (what
 the arm contact simulation records; sensor map ``standard_ee_force``), or a wrench's
 ``<ee>.fx`` ... ``<ee>.tz``. Metrics: :class:`~morphgnn.heads.metrics.VectorMetrics` (RMSE per
@@ -20,12 +26,17 @@ from __future__ import annotations
 
 from typing import ClassVar, Mapping, Sequence
 
+import torch
 from torch import Tensor
 
+from ..errors import ModelError
 from .base import TaskHead
 from .metrics import ANGLE_THRESHOLD, VectorMetrics
 
-__all__ = ["ForceHead", "WrenchHead", "GRF3Head"]
+__all__ = ["ForceHead", "WrenchHead", "GRF3Head", "LOSSES"]
+
+#: The losses of the force heads.
+LOSSES = ("mse", "huber")
 
 
 class ForceHead(TaskHead):
@@ -42,6 +53,10 @@ class ForceHead(TaskHead):
             all).
         angle_threshold (float, optional): smallest true force, N, whose direction is scored
             (default: :data:`~morphgnn.heads.metrics.ANGLE_THRESHOLD`, 1 N).
+        loss (str, optional): ``"mse"`` (the squared error of the vector) or ``"huber"``
+            (default: ``"mse"``).
+        delta (float, optional): where the Huber loss turns linear, in the label's unit (N)
+            (default: ``10.0``; used by ``loss="huber"`` only).
 
     Shapes:
         - **output:** :math:`(B, n, 3)` or :math:`(B, 3n)`
@@ -67,13 +82,25 @@ class ForceHead(TaskHead):
         reduction: str = "sum",
         points: Sequence[str] | None = None,
         angle_threshold: float = ANGLE_THRESHOLD,
+        loss: str = "mse",
+        delta: float = 10.0,
     ) -> None:
         super().__init__(feet, groups, group_sets, reduction, points)
         self.angle_threshold = float(angle_threshold)
+        if loss not in LOSSES:
+            raise ModelError(f"{self.name} head: loss must be one of {', '.join(LOSSES)}, "
+                             f"found {loss!r}")
+        if not float(delta) > 0:
+            raise ModelError(f"{self.name} head: delta must be a positive force, found {delta!r}")
+        self.loss_name, self.delta = loss, float(delta)
 
     def loss(self, output: Tensor, target: Tensor) -> Tensor:
         pred = self.select(self.per_foot(output))
-        err = (pred - self.point_targets(target).to(pred.dtype)).square().sum(-1).mean(0)
+        sq = (pred - self.point_targets(target).to(pred.dtype)).square().sum(-1)
+        if self.loss_name == "huber":
+            d = self.delta
+            sq = torch.where(sq <= d * d, sq, d * (2 * sq.clamp_min(d * d).sqrt() - d))
+        err = sq.mean(0)
         return err.sum() if self.reduction == "sum" else err.mean()
 
     def predict(self, output: Tensor) -> dict[str, Tensor]:

@@ -18,6 +18,7 @@ data:
   options:
     sensor_map: standard_ee_force   # the suite's own map labels contact only
   history: 50
+  normalize: dataset        # a steady press is a level of the joint torques: keep it
   batch_size: 64
   eval_batch_size: 256
 model:
@@ -27,6 +28,8 @@ model:
 head:
   name: force
   angle_threshold: 1.0     # N: the direction of a weaker force is not scored
+  loss: huber              # impact spikes of stiff surfaces do not drive the training
+  delta: 10.0              # N (docs/arms.md, "Loss")
 optim:
   lr: 1.0e-3
 early_stopping:

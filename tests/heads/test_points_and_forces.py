@@ -116,6 +116,46 @@ def test_force_head_loss_labels_and_predictions():
         head.loss(pred, target[..., 0])
 
 
+def test_huber_loss_is_the_squared_error_near_zero_and_linear_beyond_delta():
+    pred, target = _forces()
+    pred[0, 0] = target[0, 0] + torch.tensor([300.0, -400.0, 0.0], dtype=torch.float64)  # |e| 500
+    flat = target.reshape(len(target), -1)
+    e = (pred - target).norm(dim=-1)
+    mse = ForceHead(["a", "b"]).bind(PerFoot())
+    huber = ForceHead(["a", "b"], loss="huber", delta=10.0).bind(PerFoot())
+    expected = torch.where(e <= 10.0, e.square(), 10.0 * (2 * e - 10.0)).mean(0).sum()
+    assert torch.allclose(huber.loss(pred, flat), expected)
+    spike = 10.0 * (2 * 500.0 - 10.0) / 64  # the spike's share: linear in its size, not squared
+    assert torch.allclose(mse.loss(pred, flat) - huber.loss(pred, flat),
+                          torch.tensor(500.0**2 / 64 - spike, dtype=torch.float64))
+    # every error below delta: identical to the squared error, gradients included
+    small = target + 0.1 * (pred - target).clamp(-1, 1)
+    a, b = small.clone().requires_grad_(), small.clone().requires_grad_()
+    mse.loss(a, flat).backward()
+    huber.loss(b, flat).backward()
+    assert torch.allclose(a.grad, b.grad)
+    # the gradient is finite where the error is zero, and bounded by 2 delta beyond it
+    c = target.clone().requires_grad_()
+    huber.loss(c, flat).backward()
+    assert torch.isfinite(c.grad).all() and c.grad.abs().max() == 0
+    d = pred.clone().requires_grad_()
+    huber.loss(d, flat).backward()
+    assert d.grad[0, 0].norm() * 64 <= 2 * 10.0 + 1e-9
+    # invariant under a rotation of every vector (equivariant networks keep their symmetry)
+    rot = torch.tensor([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]], dtype=torch.float64)
+    assert torch.allclose(huber.loss(pred @ rot.T, (target @ rot.T).reshape(len(target), -1)),
+                          huber.loss(pred, flat))
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"loss": "l1"}, r"force head: loss must be one of mse, huber, found 'l1'"),
+    ({"loss": "huber", "delta": 0.0}, r"force head: delta must be a positive force, found 0.0"),
+])
+def test_force_loss_options_are_checked(options, match):
+    with pytest.raises(ModelError, match=match):
+        ForceHead(["a"], **options)
+
+
 def test_vector_metrics_match_their_definitions():
     pred, target = _forces()
     head = ForceHead(["a", "b"], angle_threshold=5.0).bind(PerFoot())

@@ -15,7 +15,7 @@ data:
   batch_size: 30
   eval_batch_size: 512
   options:
-    stride: 15             # every 15th window (30 ms at 500 Hz) of every split
+    stride: 30             # every 30th window (60 ms at 500 Hz) of every split
 head: contact
 optim:
   name: adam
