@@ -647,17 +647,12 @@ def _comparison(rows: list[tuple[str, list[tuple]]], metric: str, lower: bool,
 def verdict_lines(tables: Path) -> list[str]:
     """The comparison of the networks with the one-sample heuristics from a benchmark's report
     tables (``contact_groups.csv``: state accuracy per group; ``grf.csv``: RMSE per group;
-    ``force.csv``: overall RMSE of the force heads)."""
+    ``force_groups.csv``: the force heads' RMSE per group)."""
     out: list[str] = []
     path = tables / "contact_groups.csv"
     if path.is_file():
-        data = _read_csv(path)
-        groups = [k[len("state_acc_"):-len("_mean")] for k in (data[0] if data else {})
-                  if k.startswith("state_acc_") and k.endswith("_mean")]
-        rows = [(g, [(r["model"], float(r[f"state_acc_{g}_mean"]),
-                      float(r[f"state_acc_{g}_std"] or 0.0), int(r.get("seeds") or 0))
-                     for r in data if r.get(f"state_acc_{g}_mean")]) for g in groups]
-        out += _comparison(rows, "state accuracy", lower=False)
+        out += _comparison(_group_rows(_read_csv(path), "state_acc"), "state accuracy",
+                           lower=False)
     path = tables / "grf.csv"
     if path.is_file():
         data = _read_csv(path)
@@ -665,14 +660,21 @@ def verdict_lines(tables: Path) -> list[str]:
         rows = [(r["group"], [(lab, float(r[f"{lab} mean"]), float(r[f"{lab} std"] or 0.0))
                               for lab in labels if r.get(f"{lab} mean")]) for r in data]
         out += _comparison(rows, "RMSE, N", lower=True)
-    path = tables / "force.csv"
+    path = tables / "force_groups.csv"
     if path.is_file():
-        data = _read_csv(path)
-        rows = [("overall", [(r["model"], float(r["rmse_mean"]), float(r["rmse_std"] or 0.0),
-                              int(r.get("seeds") or 0)) for r in data if r.get("rmse_mean")])]
-        out += _comparison(rows, "force RMSE, N", lower=True,
+        out += _comparison(_group_rows(_read_csv(path), "rmse"), "force RMSE, N", lower=True,
                            title="Heuristics against the networks: contact force")
     return out
+
+
+def _group_rows(data: list[dict[str, str]], key: str) -> list[tuple[str, list[tuple]]]:
+    """Per test group of a per-group table (columns ``<key>_<group>_mean`` / ``_std``), the
+    entries ``(model, mean, std, seeds)`` of the models that have it."""
+    groups = [k[len(key) + 1:-len("_mean")] for k in (data[0] if data else {})
+              if k.startswith(f"{key}_") and k.endswith("_mean")]
+    return [(g, [(r["model"], float(r[f"{key}_{g}_mean"]), float(r[f"{key}_{g}_std"] or 0.0),
+                  int(r.get("seeds") or 0)) for r in data if r.get(f"{key}_{g}_mean")])
+            for g in groups]
 
 
 def _document(plan: list[dict[str, Any]], args: argparse.Namespace, runs: Path,

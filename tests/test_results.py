@@ -223,6 +223,18 @@ def test_the_heuristics_are_compared_with_the_networks_per_group(results, tmp_pa
            "spread (RMSE, N, lower is better)" in text  # the FBD is neither
     assert "| unseen_speed | mihgnn 8.000 +- 0.500 | last_step_linear 12.000 +- 0.500 | " \
            "+4.000 | yes |" in text
+    (tmp_path / "force_groups.csv").write_text(  # the arm's force heads, per test group
+        "model,seeds,rmse_unseen_scene_mean,rmse_unseen_scene_std,rmse_overall_mean,"
+        "rmse_overall_std\n"
+        "mihgnn,5,4.0,0.1,6.4,0.04\n"
+        "last_step_linear,5,4.1,0.05,6.9,0.01\n"
+        "trivial (mean per end effector),,4.5,0.0,6.8,0.0\n")
+    force = "\n".join(results.verdict_lines(tmp_path)).split("contact force")[1]
+    assert "In unseen_scene a one-sample heuristic comes within the seeds' spread" in force
+    assert "| unseen_scene | mihgnn 4.000 +- 0.100 | last_step_linear 4.100 +- 0.050 | " \
+           "+0.100 | **no** |" in force
+    assert "| overall | mihgnn 6.400 +- 0.040 | last_step_linear 6.900 +- 0.010 | +0.500 | " \
+           "yes |" in force
 
 
 def test_an_interrupted_run_keeps_its_time_so_far(results, monkeypatch):

@@ -13,7 +13,8 @@ writes, as Markdown (``report.md``) and CSV:
 - ``sample_efficiency.csv``: mean F1 against the fraction of the training set (Fig. 4b);
 - ``ee_contact.csv``: the end-effector contact head's table, like ``contact.csv``;
 - ``force.csv``: the end-effector force heads (``force``, ``wrench``): RMSE, RMSE of the
-  magnitude and the angle error of the force's direction per variant;
+  magnitude and the angle error of the force's direction per variant; ``force_groups.csv``:
+  their RMSE per test group (mean +- std over seeds);
 
 and the figures (PNG, matplotlib's Agg backend): ``sample_efficiency.png``, ``per_leg_f1.png``
 and ``grf_trace.png`` (predicted vs ground-truth z-GRF on a stretch of a test recording, from the
@@ -328,6 +329,29 @@ def _force_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
                csv_rows)
 
 
+def _force_group_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    """The force heads' RMSE per test group (and overall) per variant and the trivial
+    predictor's, like the contact table per group."""
+    groups = _group_names(variants)
+    if not groups:
+        return
+    groups.append("overall")
+    trivials = _trivial_variants(variants, "force")
+    rows = [[v.label, len(v.runs), *[_pm(v.values(_group_getter(g, "rmse"))) for g in groups]]
+            for v in variants]
+    rows += [[t.label, "-", *[_pm_same(t.values(_group_getter(g, "rmse"))) for g in groups]]
+             for t in trivials]
+    md += ["## End-effector force estimation per test group, RMSE in N (test set)", "",
+           markdown_table(["model", "seeds", *[_group_label(g, variants) for g in groups]],
+                          rows), ""]
+    _write_csv(out / "force_groups.csv",
+               ["model", "seeds", *[f"rmse_{g}_{s}" for g in groups for s in ("mean", "std")]],
+               [[v.label, seeds, *[s for g in groups
+                                   for s in _stats(v.values(_group_getter(g, "rmse")))]]
+                for v, seeds in [*[(v, len(v.runs)) for v in variants],
+                                 *[(t, None) for t in trivials]]])
+
+
 def _ablation_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
     cand = [v for v in variants if v.config["model"]["name"] == "mihgnn"
             and v.config["data"].get("train_fraction") is None]
@@ -530,6 +554,7 @@ def report(runs: str | os.PathLike[str], out: str | os.PathLike[str] | None = No
     force = [v for v in variants if v.config["head"]["name"] in ("force", "wrench")]
     if force:
         _force_table(force, out, md)
+        _force_group_table(force, out, md)
     if grf:
         _grf_table(grf, out, md)
         sources = [(v.label, r.path / "predictions" / "test.npz") for v in grf for r in v.runs[:1]
