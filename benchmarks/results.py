@@ -864,10 +864,10 @@ def main(argv: list[str] | None = None, echo: Callable[[str], None] = _say) -> i
     from morphgnn.train.sweep import run_sweep
 
     start = time.time()
-    for item in plan:
-        folder = ensure_suite(item["suite"], args.data, workers=args.workers, log=echo)
-        check_suite_records(item["suite"], folder, records,
-                            [i["bench"].name for i in plan if i["suite"] == item["suite"]])
+    for suite in dict.fromkeys(item["suite"] for item in plan):  # a shared suite: checked once
+        folder = ensure_suite(suite, args.data, workers=args.workers, log=echo)
+        check_suite_records(suite, folder, records,
+                            [i["bench"].name for i in plan if i["suite"] == suite])
     def status(line: str) -> None:  # quick mode: the sweeps' one line per run only
         if str(line).startswith("["):
             echo(line)

@@ -148,20 +148,26 @@ def test_quick_symmetry_benchmark_measures_the_equivariance(results, tmp_path):
     assert max(errors["mshgnn"]) == 0.0
 
 
+def _run_shards(results, points, n, **options) -> dict[int, list[str]]:
+    """Every shard k of n of a sweep of ``points`` through ``_run_timed`` with a stand-in for the
+    sweep runner: the names of the points each shard ran, in its order."""
+    ran: dict[int, list[str]] = {}
+    for shard in range(n):
+        def fake_sweep(sweep, echo, shard=shard):
+            ran.setdefault(shard, []).append(sweep.points[0].name)
+            return [{"run": None}]
+
+        results._run_timed(Sweep(points), lambda line: None, fake_sweep, shard=(shard, n),
+                           **options)
+    return ran
+
+
 def test_shards_split_the_runs_and_recorded_runs_are_skipped(results):
     """``--shard K/N``: N processes run disjoint points that together are the whole sweep, in
     the seed-major order; points with a record are not run again."""
     points = tuple(Point(f"{m}__seed={s}", (f"seed={s}",)) for m in ("mihgnn", "cnn", "rule")
                    for s in range(3))
-    ran: dict[int, list[str]] = {}
-
-    def fake_sweep(sweep, echo):
-        ran.setdefault(shard, []).append(sweep.points[0].name)
-        return [{"run": None}]
-
-    for shard in (0, 1, 2):
-        results._run_timed(Sweep(points), lambda line: None, fake_sweep, shard=(shard, 3),
-                           skip=frozenset({"cnn__seed=2"}))
+    ran = _run_shards(results, points, 3, skip=frozenset({"cnn__seed=2"}))
     order = [p.name for p in results.seed_major(points) if p.name != "cnn__seed=2"]
     assert sorted(n for names in ran.values() for n in names) == sorted(order)
     assert all(not set(ran[a]) & set(ran[b]) for a in ran for b in ran if a < b)
@@ -182,13 +188,8 @@ def test_shards_are_balanced_by_estimated_time(results):
     assert results.shard_parts([5.0, 1.0, 1.0, 1.0, 1.0, 1.0], 2) == [0, 1, 1, 1, 1, 1]
     points = tuple(Point(name, ()) for name in ("net__seed=0", "lin__seed=0", "net__seed=1",
                                                 "lin__seed=1"))
-    ran: dict[int, list[str]] = {}
-    for shard in (0, 1):
-        results._run_timed(Sweep(points), lambda line: None,
-                           lambda sweep, echo, shard=shard: ran.setdefault(shard, []).append(
-                               sweep.points[0].name) or [{"run": None}],
-                           shard=(shard, 2), cost={"net__seed=0": 300.0, "net__seed=1": 300.0,
-                                                   "lin__seed=0": 10.0, "lin__seed=1": 10.0})
+    ran = _run_shards(results, points, 2, cost={"net__seed=0": 300.0, "net__seed=1": 300.0,
+                                                "lin__seed=0": 10.0, "lin__seed=1": 10.0})
     assert sorted(ran[0] + ran[1]) == sorted(p.name for p in points)
     assert all(any(n.startswith("net") for n in names) for names in ran.values())
 

@@ -268,28 +268,37 @@ def _contact_table(variants: Sequence[Variant], out: Path, md: list[str],
                 "f1_mean_std", *[f"f1_{f}_{s}" for f in feet for s in ("mean", "std")]], csv_rows)
 
 
-def _contact_group_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+def _group_table(variants: Sequence[Variant], out: Path, md: list[str], task: str,
+                 keys: Sequence[tuple[str, str | None]], title: str, csv_name: str) -> None:
+    """Per variant (and the trivial predictor of ``task``) each metric of ``keys`` (its key and
+    the caption of its table, or None for a single table) per test group and overall, mean +-
+    std over seeds; the CSV has the columns ``<key>_<group>_mean`` / ``_std``."""
     groups = _group_names(variants)
     if not groups:
         return
     groups.append("overall")
-    trivials = _trivial_variants(variants, "contact")
-    keys = (("state_acc", "State accuracy"), ("f1_mean", "Mean F1"))
-    md += ["## Contact detection per test group (test set)", ""]
-    for key, title in keys:
+    trivials = _trivial_variants(variants, task)
+    md += [f"## {title}", ""]
+    for key, caption in keys:
         rows = [[v.label, len(v.runs), *[_pm(v.values(_group_getter(g, key))) for g in groups]]
                 for v in variants]
         rows += [[t.label, "-", *[_pm_same(t.values(_group_getter(g, key))) for g in groups]]
                  for t in trivials]
-        md += [f"{title}:", "", markdown_table(
+        md += [*([f"{caption}:", ""] if caption else []), markdown_table(
             ["model", "seeds", *[_group_label(g, variants) for g in groups]], rows), ""]
-    _write_csv(out / "contact_groups.csv",
+    _write_csv(out / csv_name,
                ["model", "seeds", *[f"{key}_{g}_{s}" for key, _ in keys for g in groups
                                     for s in ("mean", "std")]],
                [[v.label, seeds, *[s for key, _ in keys for g in groups
                                    for s in _stats(v.values(_group_getter(g, key)))]]
                 for v, seeds in [*[(v, len(v.runs)) for v in variants],
                                  *[(t, None) for t in trivials]]])
+
+
+def _contact_group_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
+    _group_table(variants, out, md, "contact",
+                 (("state_acc", "State accuracy"), ("f1_mean", "Mean F1")),
+                 "Contact detection per test group (test set)", "contact_groups.csv")
 
 
 def _grf_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
@@ -332,24 +341,9 @@ def _force_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
 def _force_group_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
     """The force heads' RMSE per test group (and overall) per variant and the trivial
     predictor's, like the contact table per group."""
-    groups = _group_names(variants)
-    if not groups:
-        return
-    groups.append("overall")
-    trivials = _trivial_variants(variants, "force")
-    rows = [[v.label, len(v.runs), *[_pm(v.values(_group_getter(g, "rmse"))) for g in groups]]
-            for v in variants]
-    rows += [[t.label, "-", *[_pm_same(t.values(_group_getter(g, "rmse"))) for g in groups]]
-             for t in trivials]
-    md += ["## End-effector force estimation per test group, RMSE in N (test set)", "",
-           markdown_table(["model", "seeds", *[_group_label(g, variants) for g in groups]],
-                          rows), ""]
-    _write_csv(out / "force_groups.csv",
-               ["model", "seeds", *[f"rmse_{g}_{s}" for g in groups for s in ("mean", "std")]],
-               [[v.label, seeds, *[s for g in groups
-                                   for s in _stats(v.values(_group_getter(g, "rmse")))]]
-                for v, seeds in [*[(v, len(v.runs)) for v in variants],
-                                 *[(t, None) for t in trivials]]])
+    _group_table(variants, out, md, "force", (("rmse", None),),
+                 "End-effector force estimation per test group, RMSE in N (test set)",
+                 "force_groups.csv")
 
 
 def _ablation_table(variants: Sequence[Variant], out: Path, md: list[str]) -> None:
